@@ -1,0 +1,16 @@
+find_package(benchmark REQUIRED)
+include(${PROJECT_SOURCE_DIR}/cmake/HudorKdl.cmake)
+
+# hudor_add_bench(<name> SOURCES <files> [LIBS <targets>])
+function(hudor_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE hudor::hudor hudor_warnings benchmark::benchmark ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE HUDOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+foreach(module kinematics retarget ik tracking reward policy sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,16 @@
+# hudor_add_app(<name> SOURCES <files> [LIBS <targets>]): an example app, installed with hudor.
+function(hudor_add_app name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE hudor::hudor hudor_warnings ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE HUDOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+file(GLOB hudor_example_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT hudor_example_dirs)
+foreach(dir ${hudor_example_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

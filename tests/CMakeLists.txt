@@ -1,0 +1,25 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+include(${PROJECT_SOURCE_DIR}/cmake/HudorKdl.cmake)
+
+# hudor_add_test(<name> SOURCES <files> [LIBS <targets>] [DEFINITIONS <defs>])
+# One Catch2 executable; every TEST_CASE becomes a ctest. A test that prints HUDOR_SKIPPED
+# (see support/hudor_test_support.hpp) is reported as skipped, e.g. when ../shared is absent.
+function(hudor_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE hudor::hudor hudor_warnings Catch2::Catch2WithMain ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(${name} PRIVATE
+    HUDOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HUDOR_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    HUDOR_SHARED_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/../shared"
+    ${ARG_DEFINITIONS})
+  catch_discover_tests(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "HUDOR_SKIPPED")
+endfunction()
+
+foreach(module kinematics codegen robots retarget ik collision tracking reward policy env sim apps install)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

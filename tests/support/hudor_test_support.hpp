@@ -1,0 +1,33 @@
+#pragma once
+// Helpers shared by the Catch2 tests.
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+namespace hudor::test {
+
+inline std::filesystem::path source_dir() { return HUDOR_SOURCE_DIR; }
+inline std::filesystem::path binary_dir() { return HUDOR_BINARY_DIR; }
+
+// The reference material beside the checkout (../shared), or $HUDOR_SHARED_DIR.
+inline std::filesystem::path shared_dir() {
+  if (const char* env = std::getenv("HUDOR_SHARED_DIR")) return env;
+  return HUDOR_SHARED_DIR_DEFAULT;
+}
+
+}  // namespace hudor::test
+
+// Ends the current TEST_CASE as skipped (ctest reports it so through SKIP_REGULAR_EXPRESSION).
+#define HUDOR_SKIP(reason)                                  \
+  do {                                                      \
+    std::cout << "HUDOR_SKIPPED: " << (reason) << std::endl; \
+    return;                                                 \
+  } while (false)
+
+// Skips the current TEST_CASE unless the given path below ../shared exists.
+#define HUDOR_REQUIRE_SHARED(relative)                                                      \
+  do {                                                                                      \
+    if (!std::filesystem::exists(::hudor::test::shared_dir() / (relative)))                 \
+      HUDOR_SKIP(std::string("../shared/") + (relative) + " is absent");                    \
+  } while (false)
