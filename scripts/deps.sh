@@ -5,7 +5,7 @@ set -euo pipefail
 hudor_packages=(
   cmake ninja-build g++ pkg-config ccache
   libeigen3-dev                      # core: linear algebra
-  liburdfdom-dev liburdfdom-tools    # codegen: URDF parsing
+  liburdfdom-dev liburdfdom-tools libtinyxml2-dev  # codegen: URDF parsing (tinyxml2 for element order)
   catch2                             # tests
   libbenchmark-dev                   # bench/
   liborocos-kdl-dev libkdl-parser-dev  # reference kinematics for tests and benchmarks
