@@ -1,10 +1,22 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds in build/ and runs every test. A second run reuses build/.
+#   scripts/test.sh              Release build, all tests
+#   scripts/test.sh --sanitize   the same under AddressSanitizer + UBSan, in build-sanitize/
+#   other arguments go to ctest (e.g. -R kinematics)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source "$here/deps.sh"
+cmake_args=()
+ctest_args=()
+for arg in "$@"; do
+  case "$arg" in
+    --sanitize)
+      export HUDOR_BUILD_DIR="${HUDOR_BUILD_DIR:-$here/../build-sanitize}"
+      cmake_args+=(-DHUDOR_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHUDOR_BUILD_BENCH=OFF) ;;
+    *) ctest_args+=("$arg") ;;
+  esac
+done
 hudor_install_deps
-hudor_build
-build="${HUDOR_BUILD_DIR:-$here/../build}"
-cd "$build"
-ctest --output-on-failure -j "${HUDOR_JOBS:-$(nproc)}" "$@"
+hudor_build "${cmake_args[@]}"
+cd "${HUDOR_BUILD_DIR:-$here/../build}"
+ctest --output-on-failure -j "${HUDOR_JOBS:-$(nproc)}" "${ctest_args[@]}"
