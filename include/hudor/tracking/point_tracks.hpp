@@ -9,13 +9,17 @@
 
 namespace hudor::tracking {
 
+// visible(t, n): row t is frame t, contiguous in memory like the positions of frame t, so a pass
+// over one frame reads both streams sequentially.
+using VisibilityMask = Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 template <class Scalar = float>
 struct PointTracks {
   // Column t * num_points + n holds point n in frame t, in pixels.
   Eigen::Matrix<Scalar, 2, Eigen::Dynamic> positions;
   // visible(t, n): point n is seen in frame t. Occluded or lost points keep a position (the last
   // estimate) but are not visible; consumers must honour the mask.
-  Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic> visible;
+  VisibilityMask visible;
 
   PointTracks() = default;
   PointTracks(int frames, int points)

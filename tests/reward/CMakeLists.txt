@@ -1,0 +1,1 @@
+hudor_add_test(hudor_test_reward SOURCES test_tracks_io.cpp)
