@@ -1,0 +1,155 @@
+#pragma once
+// The object's motion per frame, as the paper defines it from point tracks: the translation of the
+// centroid since frame 1 and a rotation term, the mean over points of the 2-D cross product
+//   rot_t = (1/K) sum_n (p_t^n - c_t) x (p_1^n - c_1),   a x b = a_x b_y - a_y b_x,
+// where only the K points visible in both frame t and frame 1 count, and c_t, c_1 are the centroids
+// of those same points (so a point vanishing behind the hand does not move the centroid). For a
+// rigid rotation by theta (counter-clockwise in the x-right, y-down image, i.e. clockwise on screen)
+// about the centroid, rot_t = -sin(theta) * mean |p_1 - c_1|^2: it is not an angle.
+
+#include <algorithm>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "hudor/reward/error.hpp"
+#include "hudor/tracking/point_tracks.hpp"
+
+namespace hudor::reward {
+
+/// Per-frame object motion, one column per frame: translation x, translation y of the centroid
+/// since frame 1 (px, or image fractions when normalised) and the rotation term (px^2, or
+/// normalised as ImageNormalisation says).
+template <class Scalar>
+using ObjectMotion = Eigen::Matrix<Scalar, 3, Eigen::Dynamic>;
+using ObjectMotionf = ObjectMotion<float>;
+using ObjectMotiond = ObjectMotion<double>;
+
+/// Normalisation by image size. The defaults are the reference code's: x / 640, y / 480 and the
+/// rotation term / 2 pi (it uses 640 x 480 even for 480 x 480 crops: set your frame size).
+/// The rotation term is computed on normalised coordinates (px^2 / (width * height)), then divided.
+struct ImageNormalisation {
+  double width_px = 640.0;
+  double height_px = 480.0;
+  double rotation_divisor = 2.0 * std::numbers::pi;
+};
+
+/// Options of object_motion.
+struct MotionOptions {
+  /// Fewest points visible in both frame t and frame 1 for frame t to have a motion (at least 1).
+  int min_visible_points = 3;
+  /// Off by default: translations in pixels, the rotation term in px^2.
+  std::optional<ImageNormalisation> normalisation;
+};
+
+/// Why object_motion stopped.
+enum class MotionStatus {
+  ok,
+  too_few_visible_points,  ///< frame `frame` (0-based) has fewer than min_visible_points points also visible in frame 0
+};
+
+/// The outcome of the allocation-free object_motion: the caller decides what a bad frame means.
+struct MotionResult {
+  MotionStatus status = MotionStatus::ok;
+  int frame = -1;           ///< the first frame that failed, or -1
+  int visible_points = 0;   ///< points visible in that frame and frame 1
+  [[nodiscard]] bool ok() const { return status == MotionStatus::ok; }
+};
+
+/// Object motion of every frame into motion_out (3 x T, sized by the caller). Allocation-free and
+/// noexcept; tracks must be valid (tracking::validate_tracks). On failure returns the first frame
+/// with too few visible points; columns from that frame on are unspecified.
+template <class Scalar, class Derived>
+MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const MotionOptions& options,
+                           const Eigen::MatrixBase<Derived>& motion_out_) noexcept {
+  auto& motion_out = const_cast<Eigen::MatrixBase<Derived>&>(motion_out_);
+  const int frames = tracks.num_frames(), points = tracks.num_points();
+  eigen_assert(motion_out.rows() == 3 && motion_out.cols() == frames);
+  const int min_visible = std::max(1, options.min_visible_points);
+  const Scalar* first = tracks.positions.data();
+  const bool* first_visible = tracks.visible.data();
+
+  // An origin near the object keeps sum(p_t x p_1) - K (c_t x c_1) free of cancellation.
+  Scalar ox = 0, oy = 0;
+  for (int n = 0; n < points; ++n) {
+    if (first_visible[n]) {
+      ox = first[2 * n];
+      oy = first[2 * n + 1];
+      break;
+    }
+  }
+  Scalar sx = 1, sy = 1, srot = 1;
+  if (options.normalisation) {
+    sx = static_cast<Scalar>(1.0 / options.normalisation->width_px);
+    sy = static_cast<Scalar>(1.0 / options.normalisation->height_px);
+    srot = static_cast<Scalar>(1.0 / (options.normalisation->width_px * options.normalisation->height_px *
+                                      options.normalisation->rotation_divisor));
+  }
+
+  for (int t = 0; t < frames; ++t) {
+    const Scalar* current = first + 2 * static_cast<Eigen::Index>(t) * points;
+    const bool* current_visible = first_visible + static_cast<Eigen::Index>(t) * points;
+    // One pass: sums of both frames' positions and of their cross products over the common points;
+    // sum_n (a_n - c_a) x (b_n - c_b) = sum_n a_n x b_n - K c_a x c_b.
+    Scalar count = 0, ax = 0, ay = 0, bx = 0, by = 0, cross = 0;
+    for (int n = 0; n < points; ++n) {
+      const Scalar w = static_cast<Scalar>(current_visible[n] & first_visible[n]);
+      const Scalar x = current[2 * n] - ox, y = current[2 * n + 1] - oy;
+      const Scalar x1 = first[2 * n] - ox, y1 = first[2 * n + 1] - oy;
+      count += w;
+      ax += w * x;
+      ay += w * y;
+      bx += w * x1;
+      by += w * y1;
+      cross += w * (x * y1 - y * x1);
+    }
+    const int visible = static_cast<int>(count);
+    if (visible < min_visible) return {MotionStatus::too_few_visible_points, t, visible};
+    const Scalar inv = Scalar(1) / count;
+    ax *= inv;
+    ay *= inv;
+    bx *= inv;
+    by *= inv;
+    motion_out(0, t) = (ax - bx) * sx;
+    motion_out(1, t) = (ay - by) * sy;
+    motion_out(2, t) = (cross * inv - (ax * by - ay * bx)) * srot;
+  }
+  return {};
+}
+
+/// Object motion of every frame; throws RewardError naming `what`, the frame and the count when a
+/// frame has too few visible points, or when the options are invalid.
+template <class Scalar>
+[[nodiscard]] ObjectMotion<Scalar> object_motion(const tracking::PointTracks<Scalar>& tracks,
+                                                 const MotionOptions& options = {},
+                                                 const std::string& what = "tracks") {
+  if (options.min_visible_points < 1)
+    throw RewardError(what + ": field 'min_visible_points': " + std::to_string(options.min_visible_points) +
+                      ", expected at least 1");
+  if (options.normalisation) {
+    const auto& n = *options.normalisation;
+    if (!(n.width_px > 0) || !(n.height_px > 0) || !(n.rotation_divisor > 0))
+      throw RewardError(what + ": field 'normalisation': width " + std::to_string(n.width_px) + ", height " +
+                        std::to_string(n.height_px) + ", rotation divisor " + std::to_string(n.rotation_divisor) +
+                        " must all be positive");
+  }
+  if (tracks.num_frames() < 1 || tracks.num_points() < 1)
+    throw RewardError(what + ": field 'shape': empty tracks (" + std::to_string(tracks.num_frames()) + " frames, " +
+                      std::to_string(tracks.num_points()) + " points)");
+  if (tracks.positions.cols() != static_cast<Eigen::Index>(tracks.num_frames()) * tracks.num_points())
+    throw RewardError(what + ": field 'positions': " + std::to_string(tracks.positions.cols()) +
+                      " columns, expected T*N = " + std::to_string(tracks.num_frames() * tracks.num_points()));
+  if (!tracks.positions.allFinite())
+    throw RewardError(what + ": field 'positions': holds a non-finite value (NaN or infinity)");
+  ObjectMotion<Scalar> motion(3, tracks.num_frames());
+  const auto result = object_motion(tracks, options, motion);
+  if (!result.ok())
+    throw RewardError(what + ": field 'visible': frame " + std::to_string(result.frame) + " has " +
+                      std::to_string(result.visible_points) + " points visible in it and in the first frame, fewer than " +
+                      std::to_string(options.min_visible_points));
+  return motion;
+}
+
+}  // namespace hudor::reward

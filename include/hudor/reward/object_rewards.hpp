@@ -1,0 +1,163 @@
+#pragma once
+// HuDOR's object-oriented reward: r_t = -scale * || W (T_R^t - T_H^t) ||, where T^t is the object
+// motion of frame t (object_motion.hpp) of the robot's rollout (R) and of the human video (H), and
+// W weights the axes. Dense over all frames or sparse on the last k frames (the music box uses 5);
+// trajectories of unequal length are truncated to the shorter (as the reference code does) or the
+// human trajectory is resampled to the robot's length.
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "hudor/reward/error.hpp"
+#include "hudor/reward/object_motion.hpp"
+
+namespace hudor::reward {
+
+/// How trajectories of unequal length are compared.
+enum class Alignment {
+  truncate,  ///< both cut to the first min(T_R, T_H) frames (the reference code)
+  resample,  ///< the human trajectory linearly resampled to the robot's T_R frames
+};
+
+/// Options of object_rewards.
+struct RewardOptions {
+  /// Compare [tx, ty, rot] instead of the translation [tx, ty] alone (the reference's default).
+  bool rotation = false;
+  /// 0: a reward on every frame; k > 0: only on the last k aligned frames, 0 before them.
+  int last_frames = 0;
+  Alignment alignment = Alignment::truncate;
+  /// Multiplies every reward (see EpisodeRewardScaler for the reference's automatic scale).
+  double scale = 1.0;
+  /// Weights of tx, ty and rot inside the norm (the reference's bread task weights axes).
+  Eigen::Vector3d axis_weights = Eigen::Vector3d::Ones();
+};
+
+/// Number of per-frame rewards for a human and a robot trajectory of these lengths.
+[[nodiscard]] constexpr int reward_length(int human_frames, int robot_frames, Alignment alignment) {
+  return alignment == Alignment::truncate ? std::min(human_frames, robot_frames) : robot_frames;
+}
+
+/// Per-frame rewards into rewards_out (sized reward_length(...) by the caller). Allocation-free and
+/// noexcept; motions are 3 x T (object_motion) with T >= 1.
+template <class DerivedH, class DerivedR, class DerivedOut>
+void object_rewards(const Eigen::MatrixBase<DerivedH>& human_motion, const Eigen::MatrixBase<DerivedR>& robot_motion,
+                    const RewardOptions& options, const Eigen::MatrixBase<DerivedOut>& rewards_out_) noexcept {
+  using Scalar = typename DerivedOut::Scalar;
+  auto& rewards_out = const_cast<Eigen::MatrixBase<DerivedOut>&>(rewards_out_);
+  const auto human_frames = static_cast<int>(human_motion.cols());
+  const auto robot_frames = static_cast<int>(robot_motion.cols());
+  const int length = reward_length(human_frames, robot_frames, options.alignment);
+  eigen_assert(rewards_out.size() == length && human_frames >= 1 && robot_frames >= 1);
+  const int first = options.last_frames > 0 ? std::max(0, length - options.last_frames) : 0;
+  const Eigen::Matrix<Scalar, 3, 1> w =
+      options.axis_weights.template cast<Scalar>().cwiseProduct(
+          Eigen::Matrix<Scalar, 3, 1>(1, 1, options.rotation ? Scalar(1) : Scalar(0)));
+  const auto scale = static_cast<Scalar>(options.scale);
+  // The human's time per robot frame when resampling (frame 0 to 0, last to last).
+  const Scalar step = length > 1 ? Scalar(human_frames - 1) / Scalar(length - 1) : Scalar(0);
+  for (int t = 0; t < first; ++t) rewards_out(t) = 0;
+  for (int t = first; t < length; ++t) {
+    Eigen::Matrix<Scalar, 3, 1> human;
+    if (options.alignment == Alignment::truncate) {
+      human = human_motion.col(t).template cast<Scalar>();
+    } else {
+      const Scalar s = step * Scalar(t);
+      const int i = std::min(static_cast<int>(s), human_frames - 1);
+      const int j = std::min(i + 1, human_frames - 1);
+      const Scalar f = s - Scalar(i);
+      human = ((Scalar(1) - f) * human_motion.col(i).template cast<Scalar>() +
+               f * human_motion.col(j).template cast<Scalar>());
+    }
+    rewards_out(t) = -scale * w.cwiseProduct(robot_motion.col(t).template cast<Scalar>() - human).norm();
+  }
+}
+
+/// Checks motions and options; throws RewardError naming the field and the value.
+template <class DerivedH, class DerivedR>
+void validate_reward_inputs(const Eigen::MatrixBase<DerivedH>& human_motion,
+                            const Eigen::MatrixBase<DerivedR>& robot_motion, const RewardOptions& options) {
+  const auto check = [](const auto& motion, const std::string& name) {
+    if (motion.rows() != 3)
+      throw RewardError(name + ": field 'rows': " + std::to_string(motion.rows()) + ", expected 3 (tx, ty, rot)");
+    if (motion.cols() < 1) throw RewardError(name + ": field 'frames': 0, expected at least 1");
+    if (!motion.allFinite()) throw RewardError(name + ": field 'motion': holds a non-finite value");
+  };
+  check(human_motion, "human motion");
+  check(robot_motion, "robot motion");
+  if (options.last_frames < 0)
+    throw RewardError("reward options: field 'last_frames': " + std::to_string(options.last_frames) +
+                      ", expected 0 (dense) or a positive count");
+  if (!std::isfinite(options.scale))
+    throw RewardError("reward options: field 'scale': " + std::to_string(options.scale) + " is not finite");
+  if (!options.axis_weights.allFinite() || (options.axis_weights.array() < 0).any())
+    throw RewardError("reward options: field 'axis_weights': must be finite and non-negative");
+}
+
+/// Per-frame rewards; throws RewardError on invalid motions or options.
+template <class DerivedH, class DerivedR>
+[[nodiscard]] Eigen::Matrix<typename DerivedR::Scalar, Eigen::Dynamic, 1> object_rewards(
+    const Eigen::MatrixBase<DerivedH>& human_motion, const Eigen::MatrixBase<DerivedR>& robot_motion,
+    const RewardOptions& options = {}) {
+  validate_reward_inputs(human_motion, robot_motion, options);
+  Eigen::Matrix<typename DerivedR::Scalar, Eigen::Dynamic, 1> rewards(
+      reward_length(static_cast<int>(human_motion.cols()), static_cast<int>(robot_motion.cols()), options.alignment));
+  object_rewards(human_motion, robot_motion, options, rewards);
+  return rewards;
+}
+
+/// Preallocated buffers for episode_rewards: one per thread, sized for the longest episode.
+template <class Scalar>
+struct RewardWorkspace {
+  ObjectMotion<Scalar> robot_motion;
+  explicit RewardWorkspace(int max_frames = 0) : robot_motion(3, max_frames) {}
+};
+
+/// The reward of one robot episode against the (precomputed) human motion: the robot's object
+/// motion from its tracks, then the per-frame rewards into rewards_out (sized reward_length(...)).
+/// Allocation-free when the workspace holds at least T_R frames; returns the motion status.
+template <class Scalar, class DerivedH, class DerivedOut>
+MotionResult episode_rewards(const Eigen::MatrixBase<DerivedH>& human_motion,
+                             const tracking::PointTracks<Scalar>& robot_tracks, const MotionOptions& motion_options,
+                             const RewardOptions& reward_options, RewardWorkspace<Scalar>& workspace,
+                             const Eigen::MatrixBase<DerivedOut>& rewards_out) {
+  if (workspace.robot_motion.cols() < robot_tracks.num_frames()) workspace.robot_motion.resize(3, robot_tracks.num_frames());
+  auto robot_motion = workspace.robot_motion.leftCols(robot_tracks.num_frames());
+  const auto result = object_motion(robot_tracks, motion_options, robot_motion);
+  if (result.ok()) object_rewards(human_motion, robot_motion, reward_options, rewards_out);
+  return result;
+}
+
+/// The reference's automatic episode scale: after the first episode whose total reward is
+/// non-zero, the scale is fixed so that that episode's total is target_total (-10), and every
+/// episode's rewards are multiplied by it. Until then rewards pass unscaled (calibrated() is false).
+class EpisodeRewardScaler {
+ public:
+  explicit EpisodeRewardScaler(double target_total = -10.0) : target_total_(target_total) {
+    if (!(target_total < 0) || !std::isfinite(target_total))
+      throw RewardError("EpisodeRewardScaler: field 'target_total': " + std::to_string(target_total) +
+                        ", expected a finite negative total");
+  }
+  /// Scales one episode's rewards in place (fixing the scale on the first non-zero episode).
+  template <class Derived>
+  void apply(Eigen::MatrixBase<Derived>& rewards) {
+    if (!scale_) {
+      const double total = static_cast<double>(rewards.sum());
+      if (total == 0.0) return;
+      scale_ = std::abs(target_total_) / std::abs(total);
+    }
+    rewards *= static_cast<typename Derived::Scalar>(*scale_);
+  }
+  [[nodiscard]] bool calibrated() const { return scale_.has_value(); }
+  /// The fixed scale (1 until calibrated).
+  [[nodiscard]] double scale() const { return scale_.value_or(1.0); }
+
+ private:
+  double target_total_;
+  std::optional<double> scale_;
+};
+
+}  // namespace hudor::reward
