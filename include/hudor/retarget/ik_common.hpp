@@ -1,0 +1,223 @@
+#pragma once
+// What the inverse-kinematics solvers share: the result and its status, joint bounds, the
+// arm/hand split of a model's joints, pose errors and a reproducible random source for restarts.
+//
+// Targets are expressed in the model's root frame (metres, radians), like the RobotModel
+// functions. Every solver takes validated input and allocates nothing per solve.
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "hudor/kinematics/robot_model.hpp"
+
+namespace hudor::retarget {
+
+/// How a solve ended. The returned configuration is within the joint bounds in every case.
+enum class IkStatus : std::uint8_t {
+  converged,       ///< residual within tolerance
+  max_iterations,  ///< iteration (or restart) budget spent; the best configuration is returned
+  stalled,         ///< no more progress though the gradient is not zero (e.g. damping runaway)
+  unreachable,     ///< a local minimum of the residual within the bounds: best effort returned
+};
+
+/// The status as a lower-case word, as written in CSV files.
+constexpr std::string_view to_string(IkStatus status) {
+  switch (status) {
+    case IkStatus::converged: return "converged";
+    case IkStatus::max_iterations: return "max_iterations";
+    case IkStatus::stalled: return "stalled";
+    case IkStatus::unreachable: return "unreachable";
+  }
+  return "unknown";
+}
+
+/// The outcome of one solve.
+template <RobotModel Robot, class Scalar = double>
+struct IkResult {
+  Configuration<Robot, Scalar> q = Configuration<Robot, Scalar>::Zero();
+  IkStatus status = IkStatus::max_iterations;
+  /// Fingertip targets: the largest tip position error (m). Pose targets: the position error (m).
+  Scalar residual_m = std::numeric_limits<Scalar>::infinity();
+  /// Pose targets: the orientation error angle (rad); 0 for position targets.
+  Scalar orientation_residual_rad = 0;
+  int iterations = 0;  ///< summed over restarts
+  int restarts = 0;    ///< random restarts used after the first attempt from the seed
+};
+
+/// Box bounds on q. Continuous joints carry +-infinity.
+template <RobotModel Robot, class Scalar = double>
+struct JointBounds {
+  Configuration<Robot, Scalar> lower;
+  Configuration<Robot, Scalar> upper;
+
+  /// The model's position limits.
+  static JointBounds from_model() {
+    JointBounds b;
+    for (int j = 0; j < Robot::dof; ++j) {
+      b.lower[j] = static_cast<Scalar>(Robot::lower_limits[j]);
+      b.upper[j] = static_cast<Scalar>(Robot::upper_limits[j]);
+    }
+    return b;
+  }
+
+  /// The projection of q onto the box.
+  template <class Derived>
+  Configuration<Robot, Scalar> clamp(const Eigen::MatrixBase<Derived>& q) const {
+    return q.cwiseMax(lower).cwiseMin(upper);
+  }
+
+  template <class Derived>
+  bool contains(const Eigen::MatrixBase<Derived>& q) const {
+    return (q.array() >= lower.array()).all() && (q.array() <= upper.array()).all();
+  }
+};
+
+/// The middle of every joint's range; 0 for joints without finite limits (the TRAC-IK seed).
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> mid_limits() {
+  Configuration<Robot, Scalar> q;
+  for (int j = 0; j < Robot::dof; ++j) {
+    const double lo = Robot::lower_limits[j];
+    const double hi = Robot::upper_limits[j];
+    q[j] = static_cast<Scalar>(std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0);
+  }
+  return q;
+}
+
+/// Which joints belong to the hand: those that do not move every tip. Arm joints sit on the
+/// chain shared by all tips. Read off the tip Jacobian's sparsity at three generic
+/// configurations, so that it needs nothing beyond the RobotModel concept. A single-tip model
+/// has no hand joints.
+template <RobotModel Robot>
+std::array<bool, Robot::dof> hand_joint_mask() {
+  std::array<bool, Robot::dof> hand{};
+  if constexpr (Robot::num_tips < 2) {
+    return hand;
+  } else {
+    std::array<std::array<bool, Robot::num_tips>, Robot::dof> moves{};
+    const Configuration<Robot> mid = mid_limits<Robot>();
+    for (int sample = 0; sample < 3; ++sample) {
+      Configuration<Robot> q = mid;
+      for (int j = 0; j < Robot::dof; ++j) {
+        // Irrational-looking offsets avoid configurations where an axis passes through a tip.
+        q[j] += 0.1234 * std::sin(1.7 * (j + 1) + 2.3 * sample);
+      }
+      q = JointBounds<Robot>::from_model().clamp(q);
+      const TipJacobian<Robot> jac = Robot::tip_jacobian(q);
+      for (int j = 0; j < Robot::dof; ++j)
+        for (int t = 0; t < Robot::num_tips; ++t)
+          moves[j][t] = moves[j][t] || jac.template block<3, 1>(3 * t, j).squaredNorm() > 1e-20;
+    }
+    for (int j = 0; j < Robot::dof; ++j)
+      hand[j] = !std::all_of(moves[j].begin(), moves[j].end(), [](bool m) { return m; });
+    return hand;
+  }
+}
+
+/// The 6-vector error of a pose: [p_target - p; log(R_target R^T)], both in the root frame, so
+/// that a frame Jacobian step J dq = e moves the frame toward the target (KDL's diff()).
+template <class Scalar>
+Eigen::Matrix<Scalar, 6, 1> pose_error(const Eigen::Transform<Scalar, 3, Eigen::Isometry>& target,
+                                       const Eigen::Transform<Scalar, 3, Eigen::Isometry>& current) {
+  Eigen::Matrix<Scalar, 6, 1> e;
+  e.template head<3>() = target.translation() - current.translation();
+  const Eigen::Matrix<Scalar, 3, 3> r = target.linear() * current.linear().transpose();
+  const Eigen::AngleAxis<Scalar> aa(r);
+  e.template tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+
+/// An array with every element set to value.
+template <class T, int N>
+constexpr std::array<T, N> filled_array(T value) {
+  std::array<T, N> a{};
+  a.fill(value);
+  return a;
+}
+
+/// A small, portable, reproducible generator (splitmix64): restarts give bit-identical results
+/// on every platform, unlike std::uniform_real_distribution.
+class SplitMix64 {
+ public:
+  explicit constexpr SplitMix64(std::uint64_t seed) : state_(seed) {}
+
+  constexpr std::uint64_t next() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+
+  /// Uniform in [0, 1).
+  constexpr double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+  /// Uniform in [lo, hi).
+  constexpr double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+ private:
+  std::uint64_t state_;
+};
+
+/// A configuration drawn uniformly within the bounds; joints without finite limits in [-pi, pi).
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> random_configuration(const JointBounds<Robot, Scalar>& bounds, SplitMix64& rng) {
+  constexpr double pi = 3.14159265358979323846;
+  Configuration<Robot, Scalar> q;
+  for (int j = 0; j < Robot::dof; ++j) {
+    const double lo = std::isfinite(static_cast<double>(bounds.lower[j])) ? static_cast<double>(bounds.lower[j]) : -pi;
+    const double hi = std::isfinite(static_cast<double>(bounds.upper[j])) ? static_cast<double>(bounds.upper[j]) : pi;
+    q[j] = static_cast<Scalar>(rng.uniform(lo, hi));
+  }
+  return q;
+}
+
+/// Random restarts, as TRAC-IK does: after the seed, starts drawn uniformly within the bounds.
+struct RestartOptions {
+  int max_restarts = 0;                  ///< attempts after the one from the seed
+  double time_budget_us = 0;             ///< > 0: no new attempt after this (results then depend on timing)
+  std::uint64_t generator_seed = 0x5EEDu;  ///< the restarts' generator seed: reproducible starts
+};
+
+/// Runs solve_once(seed), then solve_once(random start) until one converges or the budget is
+/// spent; returns the converged or the best (lowest position + weighted orientation residual)
+/// result, with iterations summed and `restarts` the attempt that produced it.
+template <RobotModel Robot, class Scalar, class SolveOnce>
+IkResult<Robot, Scalar> solve_with_restarts(SolveOnce&& solve_once, const Configuration<Robot, Scalar>& seed,
+                                            const JointBounds<Robot, Scalar>& bounds, const RestartOptions& options,
+                                            Scalar orientation_weight_m_per_rad) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = options.time_budget_us > 0 ? Clock::now() : Clock::time_point{};
+  IkResult<Robot, Scalar> best = solve_once(seed);
+  if (best.status == IkStatus::converged || options.max_restarts <= 0) return best;
+  const auto score = [&](const IkResult<Robot, Scalar>& r) {
+    return r.residual_m + orientation_weight_m_per_rad * r.orientation_residual_rad;
+  };
+  SplitMix64 rng(options.generator_seed);
+  int iterations = best.iterations;
+  Scalar best_score = score(best);
+  for (int r = 1; r <= options.max_restarts; ++r) {
+    if (options.time_budget_us > 0 &&
+        std::chrono::duration<double, std::micro>(Clock::now() - start).count() >= options.time_budget_us)
+      break;
+    IkResult<Robot, Scalar> attempt = solve_once(random_configuration<Robot, Scalar>(bounds, rng));
+    iterations += attempt.iterations;
+    if (attempt.status == IkStatus::converged || score(attempt) < best_score) {
+      best = attempt;
+      best_score = score(attempt);
+      best.restarts = r;
+    }
+    if (best.status == IkStatus::converged) break;
+  }
+  best.iterations = iterations;
+  return best;
+}
+
+}  // namespace hudor::retarget
