@@ -1,0 +1,96 @@
+#pragma once
+// Pictures of tracks for a person to look at: points drawn on their frames (visible points filled
+// green, invisible ones as red rings at their last estimate), as an overlay video or a contact
+// sheet (a grid of evenly spaced frames in one PNG).
+
+#include <algorithm>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <hudor/tracking/point_tracks.hpp>
+#include <hudor/tracking/error.hpp>
+
+namespace hudor::tracking {
+
+namespace internal {
+
+inline void check_frames_match(std::span<const cv::Mat> frames, const PointTracksf& tracks, const char* who) {
+  if (frames.empty()) throw TrackingError(std::string(who) + ": no frames");
+  if (static_cast<int>(frames.size()) != tracks.num_frames())
+    throw TrackingError(std::string(who) + ": " + std::to_string(frames.size()) + " frames but the tracks hold " +
+                        std::to_string(tracks.num_frames()));
+}
+
+}  // namespace internal
+
+/// Frame t of the tracks drawn on a copy of its BGR frame, with the frame number.
+inline cv::Mat draw_tracks(const cv::Mat& bgr_frame, const PointTracksf& tracks, int t, int label = -1) {
+  cv::Mat out = bgr_frame.channels() == 3 ? bgr_frame.clone() : cv::Mat();
+  if (bgr_frame.channels() == 1) cv::cvtColor(bgr_frame, out, cv::COLOR_GRAY2BGR);
+  const int radius = std::max(2, out.cols / 160);
+  for (int n = 0; n < tracks.num_points(); ++n) {
+    const auto p = tracks.point(t, n);
+    const cv::Point centre(cvRound(p.x()), cvRound(p.y()));
+    if (tracks.visible(t, n))
+      cv::circle(out, centre, radius, cv::Scalar(0, 220, 0), cv::FILLED, cv::LINE_AA);
+    else
+      cv::circle(out, centre, radius, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+  }
+  const int visible = static_cast<int>(tracks.visible.row(t).count());
+  const std::string text = "frame " + std::to_string(label < 0 ? t : label) + "  visible " + std::to_string(visible) +
+                           "/" + std::to_string(tracks.num_points());
+  cv::putText(out, text, cv::Point(8, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(out, text, cv::Point(8, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  return out;
+}
+
+/// A grid of up to `tiles` evenly spaced frames (first and last included) with their tracks drawn,
+/// `columns` wide, each tile scaled to tile_width_px.
+inline cv::Mat contact_sheet(std::span<const cv::Mat> frames, const PointTracksf& tracks, int tiles = 12,
+                             int columns = 4, int tile_width_px = 320) {
+  internal::check_frames_match(frames, tracks, "contact sheet");
+  if (tiles < 1 || columns < 1 || tile_width_px < 16)
+    throw TrackingError("contact sheet: tiles, columns and tile width must be positive");
+  const int count = std::min<int>(tiles, static_cast<int>(frames.size()));
+  const int rows = (count + columns - 1) / columns;
+  const double scale = static_cast<double>(tile_width_px) / frames[0].cols;
+  const cv::Size tile(tile_width_px, cvRound(frames[0].rows * scale));
+  cv::Mat sheet(tile.height * rows, tile.width * std::min(columns, count), CV_8UC3, cv::Scalar(40, 40, 40));
+  for (int i = 0; i < count; ++i) {
+    const int t = count == 1 ? 0 : static_cast<int>(std::lround(i * (frames.size() - 1.0) / (count - 1)));
+    cv::Mat drawn = draw_tracks(frames[static_cast<std::size_t>(t)], tracks, t), small;
+    cv::resize(drawn, small, tile, 0, 0, cv::INTER_AREA);
+    small.copyTo(sheet(cv::Rect((i % columns) * tile.width, (i / columns) * tile.height, tile.width, tile.height)));
+  }
+  return sheet;
+}
+
+/// Writes an image (PNG by extension); throws TrackingError naming the file when it cannot.
+inline void write_image(const std::filesystem::path& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path.string(), image);
+  } catch (const cv::Exception& e) {
+    throw TrackingError("image file '" + path.string() + "' cannot be written: " + e.what());
+  }
+  if (!ok) throw TrackingError("image file '" + path.string() + "' cannot be written");
+}
+
+/// Writes the frames with their tracks drawn as an MPEG-4 video at rate_hz.
+inline void write_overlay_video(const std::filesystem::path& path, std::span<const cv::Mat> frames,
+                                const PointTracksf& tracks, double rate_hz) {
+  internal::check_frames_match(frames, tracks, "overlay video");
+  if (!(rate_hz > 0)) throw TrackingError("overlay video: rate " + std::to_string(rate_hz) + " Hz must be positive");
+  cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), rate_hz, frames[0].size(), true);
+  if (!writer.isOpened()) throw TrackingError("video file '" + path.string() + "' cannot be written");
+  for (int t = 0; t < tracks.num_frames(); ++t) writer.write(draw_tracks(frames[static_cast<std::size_t>(t)], tracks, t));
+}
+
+}  // namespace hudor::tracking
