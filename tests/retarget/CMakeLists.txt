@@ -1,0 +1,11 @@
+# Demonstration format, calibration and alignment (Eigen + nlohmann-json), and the ArUco
+# calibration solver (hudor::vision).
+find_package(nlohmann_json 3 QUIET)
+if(NOT nlohmann_json_FOUND)
+  message(STATUS "tests/retarget: nlohmann_json not found, demonstration and calibration tests skipped")
+  return()
+endif()
+
+hudor_add_test(test_retarget_data
+  SOURCES test_demonstration.cpp test_calibration.cpp
+  LIBS nlohmann_json::nlohmann_json)
