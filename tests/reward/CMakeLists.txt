@@ -1,1 +1,1 @@
-hudor_add_test(hudor_test_reward SOURCES test_tracks_io.cpp test_object_rewards.cpp test_sinkhorn.cpp)
+hudor_add_test(hudor_test_reward SOURCES test_tracks_io.cpp test_object_rewards.cpp test_sinkhorn.cpp test_ot_features.cpp)
