@@ -7,5 +7,5 @@ if(NOT nlohmann_json_FOUND)
 endif()
 
 hudor_add_test(test_retarget_data
-  SOURCES test_demonstration.cpp test_calibration.cpp
+  SOURCES test_demonstration.cpp test_calibration.cpp test_alignment.cpp
   LIBS nlohmann_json::nlohmann_json)
