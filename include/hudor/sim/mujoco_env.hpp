@@ -1,0 +1,171 @@
+#pragma once
+// MujocoEnvironment<Robot>: a MuJoCo scene (scene.hpp) as an env::Environment. The robot's joints
+// are found by the model's joint_names; each send_joint_targets() steps the physics for one
+// control period; the camera runs at its own rate (frame_period_s): the state at each frame
+// instant is kept and rendered offscreen (OSMesa) only when camera_frame() asks for it.
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hudor/env/environment.hpp"
+#include "hudor/sim/offscreen_renderer.hpp"
+#include "hudor/sim/scene.hpp"
+
+namespace hudor::sim {
+
+/// How the actuators are sized from the model's effort limits: kp = effort / error_at_effort,
+/// armature = effort * armature_per_effort, so every joint has the same bandwidth (about
+/// 1 / sqrt(error_at_effort * armature_per_effort) rad/s before link inertia: 100 rad/s by default).
+struct ActuatorGains {
+  double error_at_effort_rad = 0.05;
+  double armature_per_effort_s2 = 0.002;  // kg m^2 per N m
+};
+
+struct MujocoEnvOptions {
+  SceneOptions scene;
+  ActuatorGains gains;
+  double control_period_s = 0.2;       // HuDOR's 5 Hz
+  double frame_period_s = 1.0 / 30.0;  // the camera's rate
+};
+
+/// One actuator per joint of Robot, sized by gains.
+template <RobotModel Robot>
+[[nodiscard]] std::vector<ActuatorSpec> actuators_for(const ActuatorGains& gains) {
+  std::vector<ActuatorSpec> out;
+  for (int i = 0; i < Robot::dof; ++i) {
+    const double effort = Robot::effort_limits[static_cast<std::size_t>(i)];
+    out.push_back({std::string(Robot::joint_names[static_cast<std::size_t>(i)]), effort / gains.error_at_effort_rad, effort,
+                   effort * gains.armature_per_effort_s2});
+  }
+  return out;
+}
+
+template <RobotModel RobotT>
+class MujocoEnvironment {
+ public:
+  using Robot = RobotT;
+
+  /// Builds the scene (throws SimError if the URDF, a joint or the camera is missing).
+  MujocoEnvironment(const MujocoEnvOptions& options, const SceneContent& content)
+      : options_(options), scene_(options.scene, content, actuators_for<Robot>(options.gains)) {
+    if (!(options.control_period_s >= options.scene.timestep_s))
+      throw SimError("MujocoEnvOptions: control_period_s = " + internal::fmt(options.control_period_s) +
+                     " is shorter than the physics timestep");
+    if (!(options.frame_period_s > 0.0)) throw SimError("MujocoEnvOptions: frame_period_s = " + internal::fmt(options.frame_period_s));
+    steps_per_control_ = static_cast<int>(std::lround(options.control_period_s / options.scene.timestep_s));
+    for (int t = 0; t < Robot::num_tips; ++t) tip_bodies_.push_back(scene_.body_id(std::string(Robot::tip_names[static_cast<std::size_t>(t)])));
+    Configuration<Robot> q_home;
+    for (int i = 0; i < Robot::dof; ++i) q_home[i] = default_home(i);
+    reset({q_home, {}});
+  }
+
+  /// Puts the robot at q_home (at rest, targets q_home) and the named free objects at their poses;
+  /// the clock restarts at 0 and the first frame is taken.
+  env::RobotObservation<Robot> reset(const env::ResetState<Robot>& state) {
+    mj_resetData(scene_.model(), scene_.data());
+    scene_.set_joint_positions(state.q_home);
+    for (const env::ObjectPose& object : state.objects) scene_.set_free_body_pose(object.name, object.H_OW);
+    scene_.tune_damping();  // critical damping about the home configuration
+    scene_.forward();
+    take_snapshot();
+    next_frame_s_ = options_.frame_period_s;
+    rendered_stamp_s_ = -1.0;
+    return observe();
+  }
+
+  [[nodiscard]] env::RobotObservation<Robot> observe() const {
+    return env::make_observation<Robot>(scene_.time_s(), scene_.joint_positions());
+  }
+
+  /// Sets the joint position targets (rad) and simulates one control period.
+  void send_joint_targets(const Configuration<Robot>& q_target) {
+    scene_.set_joint_targets(q_target);
+    for (int k = 0; k < steps_per_control_; ++k) physics_step();
+  }
+
+  /// Advances the physics by one timestep with the current targets (for callers that drive other
+  /// bodies, e.g. mocap, between steps); frames are kept as in send_joint_targets().
+  void physics_step() {
+    scene_.step();
+    if (scene_.time_s() >= next_frame_s_ - 1e-9) {
+      take_snapshot();
+      next_frame_s_ += options_.frame_period_s;
+    }
+  }
+
+  /// The latest camera frame (the state at the last frame instant), rendered on first request.
+  [[nodiscard]] const env::CameraFrame& camera_frame() {
+    const Snapshot& snap = snapshot_;
+    if (snap.stamp_s != rendered_stamp_s_) {
+      render_snapshot(snap, frame_.image);
+      frame_.stamp_s = snap.stamp_s;
+      rendered_stamp_s_ = snap.stamp_s;
+    }
+    return frame_;
+  }
+  /// Renders the current state (not a frame instant) into image.
+  void render_now(env::RgbImage& image) { render_snapshot(current_state(), image); }
+
+  [[nodiscard]] env::CameraInfo camera() const { return scene_.camera_info(); }
+  [[nodiscard]] Eigen::Isometry3d robot_base_pose() const { return options_.scene.H_RW; }
+  [[nodiscard]] double control_period_s() const { return static_cast<double>(steps_per_control_) * options_.scene.timestep_s; }
+  [[nodiscard]] double time_s() const { return scene_.time_s(); }
+
+  [[nodiscard]] MujocoScene& scene() { return scene_; }
+  [[nodiscard]] const MujocoScene& scene() const { return scene_; }
+  [[nodiscard]] const MujocoEnvOptions& options() const { return options_; }
+  /// Fingertip positions as MuJoCo computes them (world frame), to check the model's FK against.
+  [[nodiscard]] TipPositions<Robot> simulated_tip_positions_world() const {
+    TipPositions<Robot> p;
+    for (int t = 0; t < Robot::num_tips; ++t) p.col(t) = scene_.body_pose(tip_bodies_[static_cast<std::size_t>(t)]).translation();
+    return p;
+  }
+
+ private:
+  struct Snapshot {
+    double stamp_s = 0.0;
+    std::vector<mjtNum> qpos;
+    std::vector<mjtNum> mocap_pos;
+    std::vector<mjtNum> mocap_quat;
+  };
+
+  // The middle of the joint's range, 0 for unlimited joints.
+  static double default_home(int i) {
+    const double lo = Robot::lower_limits[static_cast<std::size_t>(i)];
+    const double hi = Robot::upper_limits[static_cast<std::size_t>(i)];
+    return std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
+  }
+  [[nodiscard]] Snapshot current_state() const {
+    const mjModel* m = scene_.model();
+    const mjData* d = scene_.data();
+    return {d->time, std::vector<mjtNum>(d->qpos, d->qpos + m->nq), std::vector<mjtNum>(d->mocap_pos, d->mocap_pos + 3 * m->nmocap),
+            std::vector<mjtNum>(d->mocap_quat, d->mocap_quat + 4 * m->nmocap)};
+  }
+  void take_snapshot() { snapshot_ = current_state(); }  // only the latest frame is ever served
+  void render_snapshot(const Snapshot& snap, env::RgbImage& image) {
+    mjModel* m = scene_.model();
+    if (!render_data_) render_data_.reset(mj_makeData(m));
+    if (!renderer_) renderer_ = std::make_unique<OffscreenRenderer>(m, options_.scene.camera.width, options_.scene.camera.height);
+    std::copy(snap.qpos.begin(), snap.qpos.end(), render_data_->qpos);
+    std::copy(snap.mocap_pos.begin(), snap.mocap_pos.end(), render_data_->mocap_pos);
+    std::copy(snap.mocap_quat.begin(), snap.mocap_quat.end(), render_data_->mocap_quat);
+    mj_kinematics(m, render_data_.get());
+    mj_camlight(m, render_data_.get());
+    renderer_->render(render_data_.get(), scene_.camera_id(), image);
+  }
+
+  MujocoEnvOptions options_;
+  MujocoScene scene_;
+  int steps_per_control_ = 1;
+  std::vector<int> tip_bodies_;
+  Snapshot snapshot_;
+  double next_frame_s_ = 0.0;
+  double rendered_stamp_s_ = -1.0;
+  env::CameraFrame frame_;
+  std::unique_ptr<mjData, internal::DataDeleter> render_data_;
+  std::unique_ptr<OffscreenRenderer> renderer_;
+};
+
+}  // namespace hudor::sim
