@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -144,20 +143,22 @@ class EpisodeRewardScaler {
   /// Scales one episode's rewards in place (fixing the scale on the first non-zero episode).
   template <class Derived>
   void apply(Eigen::MatrixBase<Derived>& rewards) {
-    if (!scale_) {
+    if (!calibrated_) {
       const double total = static_cast<double>(rewards.sum());
       if (total == 0.0) return;
       scale_ = std::abs(target_total_) / std::abs(total);
+      calibrated_ = true;
     }
-    rewards *= static_cast<typename Derived::Scalar>(*scale_);
+    rewards *= static_cast<typename Derived::Scalar>(scale_);
   }
-  [[nodiscard]] bool calibrated() const { return scale_.has_value(); }
+  [[nodiscard]] bool calibrated() const { return calibrated_; }
   /// The fixed scale (1 until calibrated).
-  [[nodiscard]] double scale() const { return scale_.value_or(1.0); }
+  [[nodiscard]] double scale() const { return scale_; }
 
  private:
   double target_total_;
-  std::optional<double> scale_;
+  double scale_ = 1.0;
+  bool calibrated_ = false;
 };
 
 }  // namespace hudor::reward
