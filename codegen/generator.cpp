@@ -1,0 +1,1031 @@
+#include "generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+namespace hudor::codegen {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Constants of the model, folded at generation time.
+
+// sin(pi), cos(pi/2) and the residues of constant products are ~1e-16, not 0: entries this close
+// to 0 or +-1 are snapped so that they fold. The change is below 1e-15 (rad, or m per m of arm).
+constexpr double k_snap = 1e-15;
+
+double snap(double v) {
+  if (std::abs(v) < k_snap) return 0.0;
+  if (std::abs(v - 1.0) < k_snap) return 1.0;
+  if (std::abs(v + 1.0) < k_snap) return -1.0;
+  return v;
+}
+
+Eigen::Matrix3d snapped(Eigen::Matrix3d m) {
+  for (int i = 0; i < 9; ++i) m.data()[i] = snap(m.data()[i]);
+  return m;
+}
+
+Eigen::Vector3d snapped_translation(Eigen::Vector3d v) {
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(v[i]) < k_snap) v[i] = 0.0;
+  return v;
+}
+
+Eigen::Isometry3d snapped(const Eigen::Isometry3d& t) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = snapped(Eigen::Matrix3d(t.linear()));
+  out.translation() = snapped_translation(t.translation());
+  return out;
+}
+
+// URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rpy_matrix(const std::array<double, 3>& rpy) {
+  const double sr = snap(std::sin(rpy[0])), cr = snap(std::cos(rpy[0]));
+  const double sp = snap(std::sin(rpy[1])), cp = snap(std::cos(rpy[1]));
+  const double sy = snap(std::sin(rpy[2])), cy = snap(std::cos(rpy[2]));
+  Eigen::Matrix3d rx, ry, rz;
+  rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
+  ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
+  rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
+  return snapped(Eigen::Matrix3d(rz * ry * rx));
+}
+
+Eigen::Isometry3d pose_matrix(const UrdfPose& p) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = rpy_matrix(p.rpy);
+  t.translation() = Eigen::Vector3d(p.xyz[0], p.xyz[1], p.xyz[2]);
+  return t;
+}
+
+// A rotation U with U e_z = axis, so that motion about (along) the axis becomes motion about (along)
+// the z axis of a frame rotated by U: Rot_axis(q) = U Rz(q) U^T. Axis-aligned axes get a signed
+// permutation, which folds away entirely.
+Eigen::Matrix3d align_z_to(const Eigen::Vector3d& a) {
+  const Eigen::Vector3d ex = Eigen::Vector3d::UnitX(), ey = Eigen::Vector3d::UnitY(), ez = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d u;
+  if (a == ez) return Eigen::Matrix3d::Identity();
+  if (a == -ez) return Eigen::Vector3d(1, -1, -1).asDiagonal();
+  if (a == ex) { u << ey, ez, ex; return u; }
+  if (a == -ex) { u << ez, ey, -ex; return u; }
+  if (a == ey) { u << ez, ex, ey; return u; }
+  if (a == -ey) { u << ex, ez, -ey; return u; }
+  int smallest = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(a[i]) < std::abs(a[smallest])) smallest = i;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  h[smallest] = 1.0;
+  const Eigen::Vector3d x = (h - h.dot(a) * a).normalized();
+  const Eigen::Vector3d y = a.cross(x);
+  u << x, y, a;
+  return u;
+}
+
+std::string num(double v) {
+  if (v == 0.0) v = 0.0;  // no "-0"
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// ---------------------------------------------------------------------------------------------
+// A straight-line program over the scalar type S: every value is k * variable or a constant, and
+// every statement is a sum of products of at most two variables. Folding and common
+// subexpressions are handled here, so the emitted code holds only q-dependent arithmetic.
+
+enum class VarKind { q, sin, cos, temp };
+struct Var {
+  VarKind kind;
+  int index;  // q index, sin/cos slot, or statement index
+};
+
+struct Atom {
+  double k = 0.0;
+  int v = -1;  // -1: the constant k
+  bool is_constant() const { return v < 0; }
+};
+
+struct Mono {
+  double k;
+  int a;  // variables, a <= b; b == -1 for a single variable
+  int b;
+};
+
+struct Sum {
+  double c = 0.0;
+  std::vector<Mono> terms;
+};
+
+void add_mono(Sum& s, double k, int a, int b) {
+  if (b >= 0 && b < a) std::swap(a, b);
+  for (Mono& m : s.terms) {
+    if (m.a == a && m.b == b) {
+      m.k += k;
+      return;
+    }
+  }
+  s.terms.push_back({k, a, b});
+}
+
+void add(Sum& s, double k, Atom x) {
+  if (k == 0.0 || x.k == 0.0) return;
+  if (x.is_constant())
+    s.c += k * x.k;
+  else
+    add_mono(s, k * x.k, x.v, -1);
+}
+
+void add(Sum& s, double k, Atom x, Atom y) {
+  if (k == 0.0 || x.k == 0.0 || y.k == 0.0) return;
+  const double kk = k * x.k * y.k;
+  if (x.is_constant() && y.is_constant()) {
+    s.c += kk;
+  } else if (x.is_constant()) {
+    add_mono(s, kk, y.v, -1);
+  } else if (y.is_constant()) {
+    add_mono(s, kk, x.v, -1);
+  } else {
+    add_mono(s, kk, x.v, y.v);
+  }
+}
+
+struct Statement {
+  int var;
+  Sum expr;
+  std::string comment;
+};
+
+struct Slot {  // one sin/cos pair: angle = multiplier * q(q_index) + offset
+  int q_index;
+  double multiplier;
+  double offset;
+};
+
+class Program {
+ public:
+  int q_var(int i) { return cached(q_vars_, i, VarKind::q); }
+  Atom sin_of(int slot) { return {1.0, cached(sin_vars_, slot, VarKind::sin)}; }
+  Atom cos_of(int slot) { return {1.0, cached(cos_vars_, slot, VarKind::cos)}; }
+
+  int add_slot(const Slot& s) {
+    slots.push_back(s);
+    return static_cast<int>(slots.size()) - 1;
+  }
+
+  /// Attached as a comment to the statements created from now on (the link being computed).
+  std::string label;
+
+  Atom materialize(Sum s) {
+    const std::string& comment = label;
+    std::erase_if(s.terms, [](const Mono& m) { return m.k == 0.0; });
+    if (s.terms.empty()) return {s.c, -1};
+    if (s.terms.size() == 1 && s.c == 0.0) {
+      const Mono m = s.terms[0];
+      if (m.b < 0) return {m.k, m.a};
+      // k * a * b: the product a * b is the shared part.
+      Sum unit;
+      unit.terms.push_back({1.0, m.a, m.b});
+      return {m.k, statement_for(unit, comment)};
+    }
+    return {1.0, statement_for(s, comment)};
+  }
+
+  std::vector<Var> vars;
+  std::vector<Statement> statements;
+  std::vector<Slot> slots;
+
+ private:
+  int cached(std::map<int, int>& cache, int i, VarKind kind) {
+    auto it = cache.find(i);
+    if (it != cache.end()) return it->second;
+    vars.push_back({kind, i});
+    const int id = static_cast<int>(vars.size()) - 1;
+    cache.emplace(i, id);
+    return id;
+  }
+
+  int statement_for(const Sum& s, const std::string& comment) {
+    std::ostringstream key;
+    key << num(s.c);
+    for (const Mono& m : s.terms) key << '|' << num(m.k) << ',' << m.a << ',' << m.b;
+    auto it = cse_.find(key.str());
+    if (it != cse_.end()) return it->second;
+    vars.push_back({VarKind::temp, static_cast<int>(statements.size())});
+    const int id = static_cast<int>(vars.size()) - 1;
+    statements.push_back({id, s, comment});
+    cse_.emplace(key.str(), id);
+    return id;
+  }
+
+  std::map<int, int> q_vars_, sin_vars_, cos_vars_;
+  std::map<std::string, int> cse_;
+};
+
+using SymVec = std::array<Atom, 3>;
+using SymRot = std::array<Atom, 9>;  // row-major
+
+Atom constant(double k) { return {k, -1}; }
+
+SymRot constant_rot(const Eigen::Matrix3d& m) {
+  SymRot r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r[3 * i + j] = constant(m(i, j));
+  return r;
+}
+
+SymVec constant_vec(const Eigen::Vector3d& v) { return {constant(v[0]), constant(v[1]), constant(v[2])}; }
+
+// R * K for a constant K.
+SymRot times(Program& p, const SymRot& r, const Eigen::Matrix3d& k) {
+  SymRot out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Sum s;
+      for (int m = 0; m < 3; ++m) add(s, k(m, j), r[3 * i + m]);
+      out[3 * i + j] = p.materialize(s);
+    }
+  return out;
+}
+
+// origin + R * v for a constant v.
+SymVec transform_point(Program& p, const SymRot& r, const SymVec& origin, const Eigen::Vector3d& v) {
+  SymVec out;
+  for (int i = 0; i < 3; ++i) {
+    Sum s;
+    add(s, 1.0, origin[i]);
+    for (int m = 0; m < 3; ++m) add(s, v[m], r[3 * i + m]);
+    out[i] = p.materialize(s);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The kinematic model: the URDF's links below the root, the movable joints and their q indices.
+
+struct ModelJoint {   // a movable joint of the model, independent or mimic
+  int urdf_index;
+  int child_link;     // model link index
+  bool prismatic;
+  int q_index;        // the independent joint that drives it (itself unless mimic)
+  double multiplier;  // joint value = multiplier * q(q_index) + offset
+  double offset;
+  bool mimic;
+};
+
+struct Model {
+  std::string root;
+  std::vector<int> links;          // model link -> urdf link index, preorder from the root
+  std::vector<int> link_parent;    // model link index, -1 for the root
+  std::vector<int> link_joint;     // urdf joint index of the joint above the link, -1 for the root
+  std::vector<ModelJoint> joints;  // movable joints, in URDF element order
+  std::vector<int> q_joints;       // index into `joints` for each q index
+  std::vector<int> tips;           // model link index of each tip
+  std::map<std::string, int> link_index;
+};
+
+[[noreturn]] void fail(const UrdfModel& u, const std::string& what) { throw CodegenError(u.file + ": " + what); }
+
+[[noreturn]] void fail_joint(const UrdfModel& u, const UrdfJoint& j, const std::string& what) {
+  throw CodegenError(u.file + ":" + std::to_string(j.line) + ": <joint name=\"" + j.name + "\">: " + what);
+}
+
+Model build_model(const UrdfModel& u, const GenerateOptions& o) {
+  Model m;
+  std::map<std::string, int> urdf_link;
+  for (std::size_t i = 0; i < u.links.size(); ++i) urdf_link.emplace(u.links[i], static_cast<int>(i));
+  std::vector<int> parent_joint(u.links.size(), -1);
+  std::vector<std::vector<int>> child_joints(u.links.size());
+  for (std::size_t j = 0; j < u.joints.size(); ++j) {
+    parent_joint[urdf_link.at(u.joints[j].child)] = static_cast<int>(j);
+    child_joints[urdf_link.at(u.joints[j].parent)].push_back(static_cast<int>(j));
+  }
+  std::vector<std::string> roots;
+  for (std::size_t i = 0; i < u.links.size(); ++i)
+    if (parent_joint[i] < 0) roots.push_back(u.links[i]);
+  if (roots.empty()) fail(u, "no root link: every link has a parent joint, so the joints form a cycle");
+  if (roots.size() > 1) {
+    std::string list;
+    for (const std::string& r : roots) list += (list.empty() ? "'" : ", '") + r + "'";
+    fail(u, "several root links (" + list + "): a URDF is one tree");
+  }
+  // With one root, a link the root does not reach lies on a cycle.
+  {
+    std::vector<bool> reached(u.links.size(), false);
+    std::vector<int> stack{urdf_link.at(roots[0])};
+    while (!stack.empty()) {
+      const int l = stack.back();
+      stack.pop_back();
+      reached[l] = true;
+      for (int j : child_joints[l]) stack.push_back(urdf_link.at(u.joints[j].child));
+    }
+    for (std::size_t i = 0; i < u.links.size(); ++i)
+      if (!reached[i])
+        fail_joint(u, u.joints[parent_joint[i]], "closes a cycle through link '" + u.links[i] + "'");
+  }
+
+  m.root = o.root.empty() ? roots[0] : o.root;
+  if (urdf_link.count(m.root) == 0) fail(u, "root link '" + m.root + "' (--root) does not exist");
+
+  // Preorder from the root; children in the order of their joints in the file.
+  std::vector<std::pair<int, int>> stack{{urdf_link.at(m.root), -1}};
+  while (!stack.empty()) {
+    const auto [l, parent] = stack.back();
+    stack.pop_back();
+    const int index = static_cast<int>(m.links.size());
+    m.links.push_back(l);
+    m.link_parent.push_back(parent);
+    m.link_joint.push_back(parent < 0 ? -1 : parent_joint[l]);
+    m.link_index.emplace(u.links[l], index);
+    const std::vector<int>& cj = child_joints[l];
+    for (auto it = cj.rbegin(); it != cj.rend(); ++it) stack.push_back({urdf_link.at(u.joints[*it].child), index});
+  }
+
+  // Movable joints in element order; independent ones get q indices in that order.
+  std::map<std::string, int> joint_by_name;
+  for (std::size_t j = 0; j < u.joints.size(); ++j) joint_by_name.emplace(u.joints[j].name, static_cast<int>(j));
+  std::map<int, int> q_of_urdf_joint;
+  for (std::size_t j = 0; j < u.joints.size(); ++j) {
+    const UrdfJoint& uj = u.joints[j];
+    if (uj.type == UrdfJointType::fixed || m.link_index.count(uj.child) == 0 || m.root == uj.child) continue;
+    ModelJoint mj{static_cast<int>(j), m.link_index.at(uj.child), uj.type == UrdfJointType::prismatic, -1, 1.0, 0.0,
+                  uj.is_mimic};
+    if (!uj.is_mimic) {
+      mj.q_index = static_cast<int>(m.q_joints.size());
+      q_of_urdf_joint.emplace(static_cast<int>(j), mj.q_index);
+      m.q_joints.push_back(static_cast<int>(m.joints.size()));
+    }
+    m.joints.push_back(mj);
+  }
+  // Mimic joints follow their leader, through chains of mimics: q_m = k * q_leader + offset.
+  for (ModelJoint& mj : m.joints) {
+    if (!mj.mimic) continue;
+    const UrdfJoint* j = &u.joints[mj.urdf_index];
+    double k = 1.0, offset = 0.0;
+    std::set<std::string> seen{j->name};
+    while (j->is_mimic) {
+      offset += k * j->mimic_offset;
+      k *= j->mimic_multiplier;
+      const UrdfJoint& leader = u.joints[joint_by_name.at(j->mimic_leader)];
+      if (!seen.insert(leader.name).second)
+        fail_joint(u, u.joints[mj.urdf_index], "<mimic> chain loops back to joint '" + leader.name + "'");
+      if (leader.type == UrdfJointType::fixed)
+        fail_joint(u, *j, "<mimic joint=\"" + leader.name + "\"> follows a fixed joint");
+      j = &leader;
+    }
+    auto it = q_of_urdf_joint.find(joint_by_name.at(j->name));
+    if (it == q_of_urdf_joint.end())
+      fail_joint(u, u.joints[mj.urdf_index], "<mimic> leader '" + j->name + "' is not part of the model below '" + m.root + "'");
+    mj.q_index = it->second;
+    mj.multiplier = k;
+    mj.offset = offset;
+  }
+
+  std::set<std::string> seen_tips;
+  for (const std::string& tip : o.tips) {
+    if (urdf_link.count(tip) == 0) fail(u, "--tips: unknown tip link '" + tip + "'");
+    if (m.link_index.count(tip) == 0) fail(u, "--tips: tip link '" + tip + "' is not below the root link '" + m.root + "'");
+    if (!seen_tips.insert(tip).second) fail(u, "--tips: tip link '" + tip + "' is listed twice");
+    m.tips.push_back(m.link_index.at(tip));
+  }
+  if (m.tips.empty()) fail(u, "--tips: no tip link given");
+  if (m.q_joints.empty()) fail(u, "the model below '" + m.root + "' has no movable joint");
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Forward kinematics as a program.
+
+struct Body {  // the frame after a movable joint, rotated so that the joint axis is its z axis
+  SymRot r;
+  SymVec p;
+  SymVec axis;    // joint axis in the root frame (the z column of the joint frame)
+  SymVec origin;  // joint origin in the root frame
+};
+
+struct LinkFrame {
+  int body;               // index into bodies, -1: the root frame itself
+  Eigen::Isometry3d offset;  // constant transform from the body frame to the link frame
+};
+
+struct Kinematics {
+  Program program;
+  std::vector<Body> bodies;       // one per model joint
+  std::vector<LinkFrame> frames;  // one per model link
+  std::vector<int> joint_of_link;  // model joint index per model link, -1 if fixed or root
+
+  SymRot rotation(int body) const { return body < 0 ? constant_rot(Eigen::Matrix3d::Identity()) : bodies[body].r; }
+  SymVec position(int body) const { return body < 0 ? constant_vec(Eigen::Vector3d::Zero()) : bodies[body].p; }
+};
+
+Kinematics build_kinematics(const UrdfModel& u, const Model& m) {
+  Kinematics k;
+  k.bodies.resize(m.joints.size());
+  k.joint_of_link.assign(m.links.size(), -1);
+  for (std::size_t j = 0; j < m.joints.size(); ++j) k.joint_of_link[m.joints[j].child_link] = static_cast<int>(j);
+
+  // One sin/cos slot per distinct angle: a mimic joint with multiplier 1 and offset 0 shares its
+  // leader's slot.
+  std::map<std::tuple<int, double, double>, int> slot_of;
+  k.frames.resize(m.links.size());
+  k.frames[0] = {-1, Eigen::Isometry3d::Identity()};
+  for (std::size_t l = 1; l < m.links.size(); ++l) {
+    const UrdfJoint& uj = u.joints[m.link_joint[l]];
+    const LinkFrame& parent = k.frames[m.link_parent[l]];
+    const Eigen::Isometry3d joint_origin = snapped(Eigen::Isometry3d(parent.offset * pose_matrix(uj.origin)));
+    const int ji = k.joint_of_link[l];
+    if (ji < 0) {
+      k.frames[l] = {parent.body, joint_origin};
+      continue;
+    }
+    const ModelJoint& mj = m.joints[ji];
+    const Eigen::Matrix3d align = align_z_to(Eigen::Vector3d(uj.axis[0], uj.axis[1], uj.axis[2]));
+    const Eigen::Matrix3d fixed_rotation = snapped(Eigen::Matrix3d(joint_origin.linear() * align));
+    Program& p = k.program;
+    p.label = u.links[m.links[l]] + " (joint " + uj.name + ")";
+    const SymRot parent_r = k.rotation(parent.body);
+    const SymVec parent_p = k.position(parent.body);
+
+    Body& b = k.bodies[ji];
+    const SymRot a = times(p, parent_r, fixed_rotation);
+    b.origin = transform_point(p, parent_r, parent_p, joint_origin.translation());
+    b.axis = {a[2], a[5], a[8]};
+    if (!mj.prismatic) {
+      const auto key = std::make_tuple(mj.q_index, mj.multiplier, mj.offset);
+      auto it = slot_of.find(key);
+      const int slot = it != slot_of.end() ? it->second : p.add_slot({mj.q_index, mj.multiplier, mj.offset});
+      slot_of.emplace(key, slot);
+      const Atom c = p.cos_of(slot), s = p.sin_of(slot);
+      for (int i = 0; i < 3; ++i) {
+        Sum x, y;
+        add(x, 1.0, a[3 * i], c);
+        add(x, 1.0, a[3 * i + 1], s);
+        add(y, 1.0, a[3 * i + 1], c);
+        add(y, -1.0, a[3 * i], s);
+        b.r[3 * i] = p.materialize(x);
+        b.r[3 * i + 1] = p.materialize(y);
+        b.r[3 * i + 2] = a[3 * i + 2];
+      }
+      b.p = b.origin;
+    } else {
+      Sum d;
+      add_mono(d, mj.multiplier, p.q_var(mj.q_index), -1);
+      d.c = mj.offset;
+      const Atom displacement = p.materialize(d);
+      b.r = a;
+      for (int i = 0; i < 3; ++i) {
+        Sum x;
+        add(x, 1.0, b.origin[i]);
+        add(x, 1.0, a[3 * i + 2], displacement);
+        b.p[i] = p.materialize(x);
+      }
+    }
+    Eigen::Isometry3d undo_align = Eigen::Isometry3d::Identity();
+    undo_align.linear() = align.transpose();
+    k.frames[l] = {ji, undo_align};
+  }
+  return k;
+}
+
+SymVec link_position(Kinematics& k, int link) {
+  const LinkFrame& f = k.frames[link];
+  return transform_point(k.program, k.rotation(f.body), k.position(f.body), f.offset.translation());
+}
+
+SymRot link_rotation(Kinematics& k, int link) {
+  const LinkFrame& f = k.frames[link];
+  return times(k.program, k.rotation(f.body), f.offset.linear());
+}
+
+// Model joints between the root and a link, root first.
+std::vector<int> chain_of(const Model& m, const Kinematics& k, int link) {
+  std::vector<int> chain;
+  for (int l = link; l > 0; l = m.link_parent[l])
+    if (k.joint_of_link[l] >= 0) chain.push_back(k.joint_of_link[l]);
+  std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
+struct TipJacobian {
+  std::vector<SymVec> linear;   // per q index
+  std::vector<SymVec> angular;  // per q index
+  std::vector<bool> nonzero;    // per q index: the joint moves the tip
+};
+
+TipJacobian tip_jacobian(Kinematics& k, const Model& m, int link, const SymVec& tip) {
+  Program& p = k.program;
+  const int dof = static_cast<int>(m.q_joints.size());
+  std::vector<Sum> lin(dof * 3), ang(dof * 3);
+  TipJacobian out;
+  out.nonzero.assign(dof, false);
+  for (int ji : chain_of(m, k, link)) {
+    const ModelJoint& mj = m.joints[ji];
+    const Body& b = k.bodies[ji];
+    const int col = mj.q_index;
+    out.nonzero[col] = true;
+    if (mj.prismatic) {
+      for (int i = 0; i < 3; ++i) add(lin[3 * col + i], mj.multiplier, b.axis[i]);
+      continue;
+    }
+    SymVec d;
+    for (int i = 0; i < 3; ++i) {
+      Sum s;
+      add(s, 1.0, tip[i]);
+      add(s, -1.0, b.origin[i]);
+      d[i] = p.materialize(s);
+    }
+    const Atom* w = b.axis.data();
+    SymVec cross;
+    for (int i = 0; i < 3; ++i) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+      Sum s;
+      add(s, 1.0, w[i1], d[i2]);
+      add(s, -1.0, w[i2], d[i1]);
+      cross[i] = p.materialize(s);
+    }
+    for (int i = 0; i < 3; ++i) {
+      add(lin[3 * col + i], mj.multiplier, cross[i]);
+      add(ang[3 * col + i], mj.multiplier, w[i]);
+    }
+  }
+  out.linear.resize(dof);
+  out.angular.resize(dof);
+  for (int c = 0; c < dof; ++c)
+    for (int i = 0; i < 3; ++i) {
+      out.linear[c][i] = p.materialize(lin[3 * c + i]);
+      out.angular[c][i] = p.materialize(ang[3 * c + i]);
+    }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Emission of one function body: only the statements its outputs need.
+
+struct Output {
+  std::string lhs;
+  Atom value;
+};
+
+class Emitter {
+ public:
+  explicit Emitter(const Program& p) : p_(p) {}
+
+  std::string body(const std::vector<Output>& outputs, const std::string& indent) const {
+    const std::size_t nvars = p_.vars.size();
+    std::vector<bool> live(nvars, false);
+    std::vector<int> todo;
+    for (const Output& o : outputs)
+      if (!o.value.is_constant()) todo.push_back(o.value.v);
+    while (!todo.empty()) {
+      const int v = todo.back();
+      todo.pop_back();
+      if (live[v]) continue;
+      live[v] = true;
+      if (p_.vars[v].kind != VarKind::temp) continue;
+      for (const Mono& m : p_.statements[p_.vars[v].index].expr.terms) {
+        todo.push_back(m.a);
+        if (m.b >= 0) todo.push_back(m.b);
+      }
+    }
+    // Local names: sin/cos slots in slot order, temporaries in program order.
+    std::vector<int> slot_local(p_.slots.size(), -1);
+    std::vector<bool> slot_live(p_.slots.size(), false);
+    bool q_used = false;
+    for (std::size_t v = 0; v < nvars; ++v) {
+      if (!live[v]) continue;
+      if (p_.vars[v].kind == VarKind::sin || p_.vars[v].kind == VarKind::cos) slot_live[p_.vars[v].index] = true;
+      if (p_.vars[v].kind == VarKind::q) q_used = true;
+    }
+    int nslots = 0;
+    for (std::size_t s = 0; s < p_.slots.size(); ++s)
+      if (slot_live[s]) slot_local[s] = nslots++;
+    std::vector<int> temp_local(p_.statements.size(), -1);
+    int ntemps = 0;
+
+    auto name = [&](int v) -> std::string {
+      const Var& var = p_.vars[v];
+      switch (var.kind) {
+        case VarKind::q: return "q(" + std::to_string(var.index) + ")";
+        case VarKind::sin: return "s[" + std::to_string(slot_local[var.index]) + "]";
+        case VarKind::cos: return "c[" + std::to_string(slot_local[var.index]) + "]";
+        case VarKind::temp: return "t" + std::to_string(temp_local[var.index]);
+      }
+      return {};
+    };
+
+    std::ostringstream out;
+    if (nslots > 0) {
+      out << indent << "const std::array<S, " << nslots << "> angle{{";
+      for (std::size_t s = 0, first = 1; s < p_.slots.size(); ++s) {
+        if (!slot_live[s]) continue;
+        const Slot& sl = p_.slots[s];
+        out << (first ? "" : ", ");
+        first = 0;
+        if (sl.multiplier == 1.0 && sl.offset == 0.0)
+          out << "S(q(" << sl.q_index << "))";
+        else
+          out << "S(S(" << num(sl.multiplier) << ") * q(" << sl.q_index << ") + S(" << num(sl.offset) << "))";
+      }
+      out << "}};\n";
+      out << indent << "std::array<S, " << nslots << "> s, c;\n";
+      out << indent << "hudor::sincos(angle, s, c);\n";
+    } else if (!q_used) {
+      out << indent << "static_cast<void>(q);\n";
+    }
+    std::string last_comment;
+    for (std::size_t i = 0; i < p_.statements.size(); ++i) {
+      const Statement& st = p_.statements[i];
+      if (!live[st.var]) continue;
+      temp_local[i] = ntemps++;
+      if (!st.comment.empty() && st.comment != last_comment) {
+        out << indent << "// " << st.comment << "\n";
+        last_comment = st.comment;
+      }
+      out << indent << "const S t" << temp_local[i] << " = " << render(st.expr, name) << ";\n";
+    }
+    for (const Output& o : outputs) {
+      Sum s;
+      add(s, 1.0, o.value);
+      out << indent << o.lhs << " = " << render(s, name) << ";\n";
+    }
+    return out.str();
+  }
+
+ private:
+  static std::string render(const Sum& s, const std::function<std::string(int)>& name) {
+    std::string out;
+    bool first = true;
+    for (const Mono& m : s.terms) {
+      if (m.k == 0.0) continue;
+      std::string factors = name(m.a);
+      if (m.b >= 0) factors += " * " + name(m.b);
+      const double mag = std::abs(m.k);
+      std::string term = mag == 1.0 ? factors : "S(" + num(mag) + ") * " + factors;
+      if (first)
+        out += (m.k < 0 ? "-" : "") + term;
+      else
+        out += (m.k < 0 ? " - " : " + ") + term;
+      first = false;
+    }
+    if (s.c != 0.0 || first) {
+      if (first)
+        out += "S(" + num(s.c) + ")";
+      else
+        out += (s.c < 0 ? " - S(" : " + S(") + num(std::abs(s.c)) + ")";
+    }
+    return out;
+  }
+
+  const Program& p_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The header text.
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+template <class T, class F>
+std::string list(const std::vector<T>& v, F f, const std::string& indent, int per_line) {
+  std::ostringstream out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i % per_line == 0) out << "\n" << indent;
+    out << f(v[i]) << (i + 1 < v.size() ? "," : "");
+    if (i + 1 < v.size() && (i + 1) % per_line != 0) out << " ";
+  }
+  return out.str();
+}
+
+std::string limit(double v) {
+  if (std::isinf(v)) return v > 0 ? "k_inf" : "-k_inf";
+  return num(v);
+}
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(), [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; });
+}
+
+std::string escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string generate_header(const UrdfModel& u, const GenerateOptions& o) {
+  if (!is_identifier(o.class_name)) throw CodegenError("--name: '" + o.class_name + "' is not a C++ identifier");
+  {
+    std::string ns = o.name_space;
+    std::size_t pos = 0;
+    while (!ns.empty()) {
+      pos = ns.find("::");
+      const std::string part = ns.substr(0, pos);
+      if (!is_identifier(part)) throw CodegenError("--namespace: '" + o.name_space + "' is not a C++ namespace name");
+      if (pos == std::string::npos) break;
+      ns = ns.substr(pos + 2);
+    }
+  }
+  if (o.collision && !u.unsupported_collisions.empty())
+    throw CodegenError(u.unsupported_collisions.front() +
+                       ": only box, cylinder and sphere collision geometry is supported (--no-collision omits collision shapes)");
+
+  const Model m = build_model(u, o);
+  Kinematics k = build_kinematics(u, m);
+  const int dof = static_cast<int>(m.q_joints.size());
+  const int ntips = static_cast<int>(m.tips.size());
+  const int nlinks = static_cast<int>(m.links.size());
+
+  // All outputs, built once so that common subexpressions are shared.
+  std::vector<SymVec> tip_p(ntips);
+  std::vector<SymRot> tip_r(ntips);
+  std::vector<TipJacobian> tip_j(ntips);
+  auto link_name = [&](int l) { return u.links[m.links[l]]; };
+  for (int t = 0; t < ntips; ++t) {
+    k.program.label = "tip " + link_name(m.tips[t]);
+    tip_p[t] = link_position(k, m.tips[t]);
+  }
+  for (int t = 0; t < ntips; ++t) {
+    k.program.label = "Jacobian of tip " + link_name(m.tips[t]);
+    tip_j[t] = tip_jacobian(k, m, m.tips[t], tip_p[t]);
+  }
+  for (int t = 0; t < ntips; ++t) {
+    k.program.label = "orientation of tip " + link_name(m.tips[t]);
+    tip_r[t] = link_rotation(k, m.tips[t]);
+  }
+  std::vector<SymVec> link_p(nlinks);
+  std::vector<SymRot> link_r(nlinks);
+  for (int l = 0; l < nlinks; ++l) {
+    k.program.label = "link " + link_name(l);
+    link_p[l] = link_position(k, l);
+    link_r[l] = link_rotation(k, l);
+  }
+
+  std::vector<Output> positions, jacobian;
+  for (int t = 0; t < ntips; ++t)
+    for (int i = 0; i < 3; ++i)
+      positions.push_back({"positions(" + std::to_string(i) + ", " + std::to_string(t) + ")", tip_p[t][i]});
+  for (int c = 0; c < dof; ++c)
+    for (int t = 0; t < ntips; ++t)
+      for (int i = 0; i < 3; ++i)
+        jacobian.push_back({"jacobian(" + std::to_string(3 * t + i) + ", " + std::to_string(c) + ")",
+                            tip_j[t].linear[c][i]});
+  std::vector<Output> fused = positions;
+  fused.insert(fused.end(), jacobian.begin(), jacobian.end());
+
+  const Emitter e(k.program);
+  const std::string in2 = "    ", in3 = "      ";
+  const std::string file_name = std::filesystem::path(u.file).filename().string();
+
+  // Names and metadata.
+  std::vector<std::string> joint_names, link_names, tip_names;
+  for (int qi = 0; qi < dof; ++qi) joint_names.push_back(u.joints[m.joints[m.q_joints[qi]].urdf_index].name);
+  for (int l : m.links) link_names.push_back(u.links[l]);
+  for (int t : m.tips) tip_names.push_back(u.links[m.links[t]]);
+
+  std::ostringstream h;
+  h << "#pragma once\n"
+    << "// Generated by hudor-codegen from " << file_name << " (robot \"" << escape(u.robot_name) << "\"). Do not edit:\n"
+    << "// regenerate with hudor-codegen --urdf " << file_name << " --tips ";
+  for (int t = 0; t < ntips; ++t) h << (t ? "," : "") << tip_names[t];
+  h << " --name " << o.class_name << " --namespace " << o.name_space;
+  if (!o.root.empty()) h << " --root " << o.root;
+  if (!o.collision) h << " --no-collision";
+  h << "\n//\n"
+    << "// Root frame: link \"" << m.root << "\". Lengths in m, angles in rad.\n"
+    << "// q order (the order of the independent <joint> elements in the URDF file):\n";
+  for (int qi = 0; qi < dof; ++qi) {
+    const UrdfJoint& uj = u.joints[m.joints[m.q_joints[qi]].urdf_index];
+    const char* type = uj.type == UrdfJointType::revolute ? "revolute" : uj.type == UrdfJointType::continuous ? "continuous" : "prismatic";
+    h << "//   q(" << qi << ") " << uj.name << " (" << type << ")\n";
+  }
+  int nmimic = 0;
+  for (const ModelJoint& mj : m.joints)
+    if (mj.mimic) {
+      if (nmimic++ == 0) h << "// Mimic joints (not in q; value = multiplier * q(leader) + offset):\n";
+      h << "//   " << u.joints[mj.urdf_index].name << " = " << num(mj.multiplier) << " * q(" << mj.q_index << ") + "
+        << num(mj.offset) << "\n";
+    }
+  h << "// Tips:";
+  for (int t = 0; t < ntips; ++t) h << " " << t << " " << tip_names[t] << (t + 1 < ntips ? "," : "\n");
+  h << "\n"
+    << "#include <array>\n#include <limits>\n#include <string_view>\n\n"
+    << "#include <Eigen/Core>\n#include <Eigen/Geometry>\n\n"
+    << "#include <hudor/kinematics/collision_shape.hpp>\n"
+    << "#include <hudor/kinematics/robot_model.hpp>\n"
+    << "#include <hudor/kinematics/sincos.hpp>\n\n";
+  h << "namespace " << o.name_space << " {\n\n";
+  h << "/// Kinematics of \"" << escape(u.robot_name) << "\" (" << file_name << "), root \"" << m.root << "\", " << dof
+    << " joints, " << ntips << " tips: a stateless RobotModel.\n";
+  h << "struct " << o.class_name << " {\n";
+  h << "  static constexpr int dof = " << dof << ";\n"
+    << "  static constexpr int num_tips = " << ntips << ";\n"
+    << "  static constexpr int num_links = " << nlinks << ";\n"
+    << "  static constexpr int num_mimic_joints = " << nmimic << ";\n"
+    << "  static constexpr std::string_view robot_name = \"" << escape(u.robot_name) << "\";\n"
+    << "  static constexpr std::string_view urdf_file = \"" << escape(file_name) << "\";\n"
+    << "  static constexpr std::string_view root_link = \"" << escape(m.root) << "\";\n\n";
+  auto q_str = [](const std::string& s) { return quoted(escape(s)); };
+  h << "  /// Independent joints, in q order.\n"
+    << "  static constexpr std::array<std::string_view, dof> joint_names{{" << list(joint_names, q_str, in2, 3) << "}};\n";
+  std::vector<std::string> types, lower, upper, velocity, effort, parents, joint_links;
+  for (int qi = 0; qi < dof; ++qi) {
+    const ModelJoint& mj = m.joints[m.q_joints[qi]];
+    const UrdfJoint& uj = u.joints[mj.urdf_index];
+    types.push_back(uj.type == UrdfJointType::revolute ? "hudor::JointType::revolute"
+                    : uj.type == UrdfJointType::continuous ? "hudor::JointType::continuous"
+                                                            : "hudor::JointType::prismatic");
+    lower.push_back(limit(uj.type == UrdfJointType::continuous ? -INFINITY : uj.lower));
+    upper.push_back(limit(uj.type == UrdfJointType::continuous ? INFINITY : uj.upper));
+    velocity.push_back(limit(uj.velocity));
+    effort.push_back(limit(uj.effort));
+    int parent = -1;
+    for (int l = m.link_parent[mj.child_link]; l > 0 && parent < 0; l = m.link_parent[l]) {
+      const int ji = k.joint_of_link[l];
+      if (ji >= 0 && !m.joints[ji].mimic) parent = m.joints[ji].q_index;
+    }
+    parents.push_back(std::to_string(parent));
+    joint_links.push_back(std::to_string(mj.child_link));
+  }
+  auto id = [](const std::string& s) { return s; };
+  h << "  static constexpr std::array<hudor::JointType, dof> joint_types{{" << list(types, id, in2, 3) << "}};\n";
+  h << "  static constexpr double k_inf = std::numeric_limits<double>::infinity();\n"
+    << "  /// Position limits (rad or m), +-infinity for continuous joints.\n"
+    << "  static constexpr std::array<double, dof> lower_limits{{" << list(lower, id, in2, 4) << "}};\n"
+    << "  static constexpr std::array<double, dof> upper_limits{{" << list(upper, id, in2, 4) << "}};\n"
+    << "  /// Velocity limits (rad/s or m/s) and effort limits (N m or N); infinity where the URDF gives none.\n"
+    << "  static constexpr std::array<double, dof> velocity_limits{{" << list(velocity, id, in2, 4) << "}};\n"
+    << "  static constexpr std::array<double, dof> effort_limits{{" << list(effort, id, in2, 4) << "}};\n"
+    << "  /// Nearest upstream joint in q (-1: none).\n"
+    << "  static constexpr std::array<int, dof> joint_parents{{" << list(parents, id, in2, 11) << "}};\n"
+    << "  /// The link each joint moves (its child link), an index into link_names.\n"
+    << "  static constexpr std::array<int, dof> joint_links{{" << list(joint_links, id, in2, 11) << "}};\n\n";
+
+  std::vector<std::string> mimic_names, mimic_leaders, mimic_mult, mimic_off;
+  for (const ModelJoint& mj : m.joints)
+    if (mj.mimic) {
+      mimic_names.push_back(u.joints[mj.urdf_index].name);
+      mimic_leaders.push_back(std::to_string(mj.q_index));
+      mimic_mult.push_back(num(mj.multiplier));
+      mimic_off.push_back(num(mj.offset));
+    }
+  h << "  /// Mimic joints: value = mimic_multipliers[i] * q(mimic_leaders[i]) + mimic_offsets[i].\n"
+    << "  static constexpr std::array<std::string_view, num_mimic_joints> mimic_joint_names{{"
+    << list(mimic_names, q_str, in2, 3) << "}};\n"
+    << "  static constexpr std::array<int, num_mimic_joints> mimic_leaders{{" << list(mimic_leaders, id, in2, 11) << "}};\n"
+    << "  static constexpr std::array<double, num_mimic_joints> mimic_multipliers{{" << list(mimic_mult, id, in2, 4)
+    << "}};\n"
+    << "  static constexpr std::array<double, num_mimic_joints> mimic_offsets{{" << list(mimic_off, id, in2, 4) << "}};\n\n";
+
+  std::vector<std::string> link_parents;
+  for (int l = 0; l < nlinks; ++l) link_parents.push_back(std::to_string(m.link_parent[l]));
+  std::vector<std::string> tip_links;
+  for (int t : m.tips) tip_links.push_back(std::to_string(t));
+  h << "  /// Links below the root, parents before children (link 0 is the root).\n"
+    << "  static constexpr std::array<std::string_view, num_links> link_names{{" << list(link_names, q_str, in2, 3) << "}};\n"
+    << "  static constexpr std::array<int, num_links> link_parents{{" << list(link_parents, id, in2, 11) << "}};\n"
+    << "  static constexpr std::array<std::string_view, num_tips> tip_names{{" << list(tip_names, q_str, in2, 4) << "}};\n"
+    << "  static constexpr std::array<int, num_tips> tip_links{{" << list(tip_links, id, in2, 11) << "}};\n";
+  std::vector<std::string> chains;
+  for (int t = 0; t < ntips; ++t) {
+    std::string row = "{{";
+    for (int c = 0; c < dof; ++c) row += std::string(c ? ", " : "") + (tip_j[t].nonzero[c] ? "true" : "false");
+    chains.push_back(row + "}}");
+  }
+  h << "  /// tip_chains[i][j]: joint j moves tip i (its Jacobian column is not identically zero).\n"
+    << "  static constexpr std::array<std::array<bool, dof>, num_tips> tip_chains{{" << list(chains, id, in2, 1) << "}};\n\n";
+
+  // Collision shapes.
+  std::vector<std::string> shapes;
+  if (o.collision) {
+    for (const UrdfCollision& c : u.collisions) {
+      auto it = m.link_index.find(c.link);
+      if (it == m.link_index.end()) continue;  // above the chosen root
+      const Eigen::Isometry3d t = snapped(pose_matrix(c.origin));
+      std::ostringstream s;
+      s << "{hudor::ShapeType::" << (c.shape == UrdfShape::box ? "box" : c.shape == UrdfShape::cylinder ? "cylinder" : "sphere")
+        << ", " << it->second << ", {{" << num(c.size[0]) << ", " << num(c.size[1]) << ", " << num(c.size[2]) << "}}, {{"
+        << num(t.translation()[0]) << ", " << num(t.translation()[1]) << ", " << num(t.translation()[2]) << "}}, {{";
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) s << num(t.linear()(i, j)) << (i == 2 && j == 2 ? "" : ", ");
+      s << "}}}";
+      shapes.push_back(s.str());
+    }
+  }
+  h << "  /// Collision primitives from the URDF's <collision> elements (" << (o.collision ? "box, cylinder, sphere" : "omitted: --no-collision")
+    << ").\n"
+    << "  static constexpr std::array<hudor::CollisionShape, " << shapes.size() << "> collision_shapes{{"
+    << list(shapes, id, in2, 1) << "}};\n\n";
+
+  // Kinematics.
+  const std::string check_q =
+      "    static_assert(DerivedQ::SizeAtCompileTime == dof || DerivedQ::SizeAtCompileTime == Eigen::Dynamic,\n"
+      "                  \"q must have dof entries\");\n"
+      "    eigen_assert(q.size() == dof);\n"
+      "    using S = typename DerivedQ::Scalar;\n";
+  h << "  /// Tip positions (m, root frame): column i is tip i.\n"
+    << "  template <class DerivedQ, class DerivedP>\n"
+    << "  static void tip_positions(const Eigen::MatrixBase<DerivedQ>& q, Eigen::MatrixBase<DerivedP>& positions) {\n"
+    << check_q << "    positions.derived().resize(3, num_tips);\n"
+    << e.body(positions, in2) << "  }\n\n";
+  h << "  template <class DerivedQ>\n"
+    << "  static Eigen::Matrix<typename DerivedQ::Scalar, 3, num_tips> tip_positions(const Eigen::MatrixBase<DerivedQ>& q) {\n"
+    << "    Eigen::Matrix<typename DerivedQ::Scalar, 3, num_tips> positions;\n"
+    << "    tip_positions(q, positions);\n    return positions;\n  }\n\n";
+  h << "  /// Stacked position Jacobian d tip_positions / dq: tip i in rows 3i..3i+2 (columns of joints that do\n"
+    << "  /// not move a tip are zero and not computed).\n"
+    << "  template <class DerivedQ, class DerivedJ>\n"
+    << "  static void tip_jacobian(const Eigen::MatrixBase<DerivedQ>& q, Eigen::MatrixBase<DerivedJ>& jacobian) {\n"
+    << check_q << "    jacobian.derived().resize(3 * num_tips, dof);\n"
+    << e.body(jacobian, in2) << "  }\n\n";
+  h << "  template <class DerivedQ>\n"
+    << "  static Eigen::Matrix<typename DerivedQ::Scalar, 3 * num_tips, dof> tip_jacobian(const Eigen::MatrixBase<DerivedQ>& q) {\n"
+    << "    Eigen::Matrix<typename DerivedQ::Scalar, 3 * num_tips, dof> jacobian;\n"
+    << "    tip_jacobian(q, jacobian);\n    return jacobian;\n  }\n\n";
+  h << "  /// tip_positions and tip_jacobian in one pass, sharing the forward kinematics.\n"
+    << "  template <class DerivedQ, class DerivedP, class DerivedJ>\n"
+    << "  static void tip_positions_and_jacobian(const Eigen::MatrixBase<DerivedQ>& q, Eigen::MatrixBase<DerivedP>& positions,\n"
+    << "                                         Eigen::MatrixBase<DerivedJ>& jacobian) {\n"
+    << check_q << "    positions.derived().resize(3, num_tips);\n    jacobian.derived().resize(3 * num_tips, dof);\n"
+    << e.body(fused, in2) << "  }\n\n";
+
+  // Per-tip functions: one case per tip, each with only its chain.
+  h << "  /// Pose of tip `tip` (0 <= tip < num_tips) in the root frame.\n"
+    << "  template <class DerivedQ>\n"
+    << "  static void tip_pose(const Eigen::MatrixBase<DerivedQ>& q, int tip,\n"
+    << "                       Eigen::Transform<typename DerivedQ::Scalar, 3, Eigen::Isometry>& pose) {\n"
+    << check_q << "    eigen_assert(tip >= 0 && tip < num_tips);\n"
+    << "    pose.makeAffine();\n"
+    << "    switch (tip) {\n";
+  for (int t = 0; t < ntips; ++t) {
+    std::vector<Output> out;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        out.push_back({"pose.linear()(" + std::to_string(i) + ", " + std::to_string(j) + ")", tip_r[t][3 * i + j]});
+    for (int i = 0; i < 3; ++i) out.push_back({"pose.translation()(" + std::to_string(i) + ")", tip_p[t][i]});
+    h << "      " << (t + 1 < ntips ? "case " + std::to_string(t) + ":" : "default:") << " {  // " << tip_names[t] << "\n"
+      << e.body(out, "        ") << "        return;\n      }\n";
+  }
+  h << "    }\n  }\n\n";
+  h << "  template <class DerivedQ>\n"
+    << "  static Eigen::Transform<typename DerivedQ::Scalar, 3, Eigen::Isometry> tip_pose(const Eigen::MatrixBase<DerivedQ>& q,\n"
+    << "                                                                                  int tip) {\n"
+    << "    Eigen::Transform<typename DerivedQ::Scalar, 3, Eigen::Isometry> pose;\n"
+    << "    tip_pose(q, tip, pose);\n    return pose;\n  }\n\n";
+
+  h << "  /// Frame Jacobian of tip `tip`, 6 x dof in the root frame: rows 0-2 the linear velocity of the tip's\n"
+    << "  /// origin, rows 3-5 the angular velocity (KDL's convention).\n"
+    << "  template <class DerivedQ, class DerivedJ>\n"
+    << "  static void tip_frame_jacobian(const Eigen::MatrixBase<DerivedQ>& q, int tip, Eigen::MatrixBase<DerivedJ>& jacobian) {\n"
+    << check_q << "    eigen_assert(tip >= 0 && tip < num_tips);\n"
+    << "    jacobian.derived().resize(6, dof);\n"
+    << "    switch (tip) {\n";
+  for (int t = 0; t < ntips; ++t) {
+    std::vector<Output> out;
+    for (int c = 0; c < dof; ++c) {
+      for (int i = 0; i < 3; ++i)
+        out.push_back({"jacobian(" + std::to_string(i) + ", " + std::to_string(c) + ")", tip_j[t].linear[c][i]});
+      for (int i = 0; i < 3; ++i)
+        out.push_back({"jacobian(" + std::to_string(3 + i) + ", " + std::to_string(c) + ")", tip_j[t].angular[c][i]});
+    }
+    h << "      " << (t + 1 < ntips ? "case " + std::to_string(t) + ":" : "default:") << " {  // " << tip_names[t] << "\n"
+      << e.body(out, "        ") << "        return;\n      }\n";
+  }
+  h << "    }\n  }\n\n";
+  h << "  template <class DerivedQ>\n"
+    << "  static Eigen::Matrix<typename DerivedQ::Scalar, 6, dof> tip_frame_jacobian(const Eigen::MatrixBase<DerivedQ>& q, int tip) {\n"
+    << "    Eigen::Matrix<typename DerivedQ::Scalar, 6, dof> jacobian;\n"
+    << "    tip_frame_jacobian(q, tip, jacobian);\n    return jacobian;\n  }\n\n";
+
+  {
+    std::vector<Output> out;
+    for (int l = 0; l < nlinks; ++l) {
+      const std::string p = "poses[" + std::to_string(l) + "]";
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          out.push_back({p + ".linear()(" + std::to_string(i) + ", " + std::to_string(j) + ")", link_r[l][3 * i + j]});
+      for (int i = 0; i < 3; ++i) out.push_back({p + ".translation()(" + std::to_string(i) + ")", link_p[l][i]});
+    }
+    h << "  /// Pose of every link in the root frame, in link_names order.\n"
+      << "  template <class DerivedQ>\n"
+      << "  static void link_poses(const Eigen::MatrixBase<DerivedQ>& q,\n"
+      << "                         std::array<Eigen::Transform<typename DerivedQ::Scalar, 3, Eigen::Isometry>, num_links>& poses) {\n"
+      << check_q << "    for (auto& pose : poses) pose.makeAffine();\n"
+      << e.body(out, in2) << "  }\n";
+  }
+  h << "};\n\n";
+  h << "static_assert(hudor::RobotModel<" << o.class_name << ">);\n\n";
+  h << "}  // namespace " << o.name_space << "\n";
+  return h.str();
+}
+
+}  // namespace hudor::codegen

@@ -1,0 +1,100 @@
+#pragma once
+// sin and cos of a fixed-size array of angles, computed together: the generated kinematics call it
+// once per function with every joint angle, so that the joints' sin/cos cost a few vector
+// instructions instead of one libm call each.
+//
+// double and float: Cody-Waite reduction by pi/2 (three-part constant from fdlibm) and fdlibm's
+// minimax polynomials on [-pi/4, pi/4], written branch-free over the array so that GCC and Clang
+// vectorise the loop; float is computed in double and rounded. Measured against glibc's sin/cos
+// (tests/kinematics/sincos_test.cpp): at most 1 ulp of error on |x| <= 1000 rad, 2 ulps up to
+// 2^18 rad (the reduced argument is rounded once more there); larger or
+// non-finite angles fall back to std::sin/std::cos element by element.
+// Other scalars (e.g. Eigen::AutoDiffScalar) use sin/cos found by argument-dependent lookup.
+//
+// Do not compile the callers with -ffast-math: the rounding trick below relies on IEEE addition.
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <type_traits>
+
+namespace hudor {
+
+namespace internal {
+
+/// Angles beyond this (rad) take the libm path: 2^18 keeps the quadrant index below 2^20, where the
+/// 33-bit pieces of pi/2 times the index stay exact.
+inline constexpr double k_sincos_reduction_limit = 262144.0;
+
+inline constexpr double k_two_over_pi = 0x1.45f306dc9c883p-1;
+inline constexpr double k_pio2_1 = 0x1.921fb544p+0;        // first 33 bits of pi/2
+inline constexpr double k_pio2_2 = 0x1.0b4611a6p-34;       // next 33 bits
+inline constexpr double k_pio2_2t = 0x1.3198a2e037073p-69;  // the rest, rounded
+inline constexpr double k_round_magic = 0x1.8p52;           // (x + M) - M rounds x to an integer
+
+template <std::size_t N>
+inline void sincos_double(const double* x, double* s, double* c) {
+  for (std::size_t i = 0; i < N; ++i) {
+    const double xi = x[i];
+    const double j = (xi * k_two_over_pi + k_round_magic) - k_round_magic;  // nearest quadrant index
+    const double r = ((xi - j * k_pio2_1) - j * k_pio2_2) - j * k_pio2_2t;  // |r| <= ~pi/4
+    const double z = r * r;
+    // fdlibm __kernel_sin
+    const double sr = r + (z * r) * (-1.66666666666666324348e-01 +
+                                     z * (8.33333333332248946124e-03 +
+                                          z * (-1.98412698298579493134e-04 +
+                                               z * (2.75573137070700676789e-06 +
+                                                    z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+    // fdlibm __kernel_cos
+    const double w2 = z * z;
+    const double pr = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * 2.48015872894767294178e-05)) +
+                      w2 * w2 * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+    const double hz = 0.5 * z;
+    const double w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * pr);
+    // Quadrant m = j mod 4 as exact 0/1 selectors, without integer conversion (keeps the loop in
+    // one vector type).
+    const double j4 = (j * 0.25 - 0.375 + k_round_magic) - k_round_magic;  // floor(j / 4)
+    const double m = j - 4.0 * j4;                                          // 0, 1, 2, 3
+    const double hi = (m * 0.5 - 0.25 + k_round_magic) - k_round_magic;     // m >= 2
+    const double odd = m - 2.0 * hi;                                        // m is 1 or 3
+    const double even = 1.0 - odd;
+    const double sin_sign = 1.0 - 2.0 * hi;
+    const double cos_sign = 1.0 - 2.0 * (odd + hi - 2.0 * odd * hi);
+    s[i] = sin_sign * (even * sr + odd * cr);
+    c[i] = cos_sign * (even * cr + odd * sr);
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!(std::abs(x[i]) <= k_sincos_reduction_limit)) {
+      s[i] = std::sin(x[i]);
+      c[i] = std::cos(x[i]);
+    }
+  }
+}
+
+}  // namespace internal
+
+/// sin_out[i] = sin(angle[i]), cos_out[i] = cos(angle[i]) (angles in rad).
+template <class Scalar, std::size_t N>
+inline void sincos(const std::array<Scalar, N>& angle, std::array<Scalar, N>& sin_out, std::array<Scalar, N>& cos_out) {
+  if constexpr (std::is_same_v<Scalar, double>) {
+    internal::sincos_double<N>(angle.data(), sin_out.data(), cos_out.data());
+  } else if constexpr (std::is_same_v<Scalar, float>) {
+    std::array<double, N> x, s, c;
+    for (std::size_t i = 0; i < N; ++i) x[i] = angle[i];
+    internal::sincos_double<N>(x.data(), s.data(), c.data());
+    for (std::size_t i = 0; i < N; ++i) {
+      sin_out[i] = static_cast<float>(s[i]);
+      cos_out[i] = static_cast<float>(c[i]);
+    }
+  } else {
+    using std::cos;
+    using std::sin;
+    for (std::size_t i = 0; i < N; ++i) {
+      sin_out[i] = sin(angle[i]);
+      cos_out[i] = cos(angle[i]);
+    }
+  }
+}
+
+}  // namespace hudor
