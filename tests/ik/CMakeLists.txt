@@ -1,1 +1,1 @@
-hudor_add_test(hudor_test_ik SOURCES test_ik_solvers.cpp)
+hudor_add_test(hudor_test_ik SOURCES test_ik_solvers.cpp test_trajectory_retarget.cpp)

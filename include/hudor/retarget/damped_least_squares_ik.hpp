@@ -20,8 +20,6 @@
 
 #include <cmath>
 
-#include <Eigen/Cholesky>
-
 #include "hudor/retarget/ik_common.hpp"
 
 namespace hudor::retarget {
@@ -50,7 +48,8 @@ struct DampedLeastSquaresOptions {
   Scalar hand_to_arm_step_ratio = 50;         ///< W^-1 of hand joints over arm joints
   Scalar damping_scale = 1;                   ///< initial lambda / (0.5 e^T e)
   Scalar damping_floor = 1e-9;                ///< lambda's lower bound (m^2)
-  Scalar posture_gain = 0.05;                 ///< fraction of (rest - q) per iteration, null space
+  Scalar posture_gain = 0.02;                 ///< fraction of (rest - q) per iteration, null space
+  Scalar posture_residual_m = 1e-3;           ///< the posture acts only while the residual exceeds it
   Configuration<Robot, Scalar> rest = mid_limits<Robot, Scalar>();  ///< posture target
   Scalar orientation_weight_m_per_rad = 1;    ///< pose targets: metres one radian is worth
   std::array<Scalar, Robot::num_tips> tip_weights = filled_array<Scalar, Robot::num_tips>(Scalar(1));  ///< 0 ignores a tip
@@ -197,9 +196,7 @@ class DampedLeastSquaresIk {
       for (int j = 0; j < dof; ++j)
         if (fixed[j]) winv[j] = z[j] = 0;
       const Eigen::Matrix<Scalar, m, 1> rhs = ev.e - ev.jac * (dq_fixed + z);
-      Eigen::Matrix<Scalar, m, m> a = ev.jac * winv.asDiagonal() * ev.jac.transpose();
-      a.diagonal().array() += lambda;
-      const Eigen::Matrix<Scalar, m, 1> y = Eigen::LDLT<Eigen::Matrix<Scalar, m, m>>(a).solve(rhs);
+      const Eigen::Matrix<Scalar, m, 1> y = internal::weighted_normal_solve(ev.jac, winv, lambda, rhs);
       dq = winv.cwiseProduct(ev.jac.transpose() * y) + z + dq_fixed;
       bool violated = false;
       for (int j = 0; j < dof; ++j) {
@@ -255,7 +252,10 @@ class DampedLeastSquaresIk {
       bool accepted = false;
       Evaluation<Task> trial;
       Config q_trial;
-      for (int attempt = redundant ? 0 : 1; attempt < 2 && !accepted; ++attempt) {
+      // Posture only while the task error is coarse: the last iterations are pure Gauss-Newton, so the
+      // null-space motion's second-order disturbance does not hold convergence back.
+      const bool posture = redundant && ev.residual_m > options_.posture_residual_m;
+      for (int attempt = posture ? 0 : 1; attempt < 2 && !accepted; ++attempt) {
         q_trial = bounds.clamp(q + constrained_step(ev, q, bounds, lambda, attempt == 0));
         evaluate(task, q_trial, trial);
         accepted = trial.cost < ev.cost;

@@ -12,8 +12,6 @@
 // A pose target (position + orientation of one tip, e.g. a tool frame) uses the 6-row frame
 // Jacobian the same way. Allocation-free; const and thread-safe.
 
-#include <Eigen/Cholesky>
-
 #include "hudor/retarget/ik_common.hpp"
 
 namespace hudor::retarget {
@@ -73,9 +71,8 @@ class GradientDescentIk {
  private:
   template <int Rows, class DerivedJ, class DerivedE>
   Config pinv_step(const Eigen::MatrixBase<DerivedJ>& jac, const Eigen::MatrixBase<DerivedE>& e) const {
-    Eigen::Matrix<Scalar, Rows, Rows> a = jac * jac.transpose();
-    a.diagonal().array() += options_.pinv_damping;
-    return jac.transpose() * Eigen::LDLT<Eigen::Matrix<Scalar, Rows, Rows>>(a).solve(e);
+    const Eigen::Matrix<Scalar, Rows, dof> j = jac;
+    return j.transpose() * internal::weighted_normal_solve(j, Config::Ones().eval(), options_.pinv_damping, e);
   }
 
   Result solve_tips_once(const Tips& targets, const Config& seed, const Bounds& bounds) const {

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <ctime>
 #include <limits>
 #include <string_view>
 
@@ -183,6 +184,7 @@ Configuration<Robot, Scalar> random_configuration(const JointBounds<Robot, Scala
 struct RestartOptions {
   int max_restarts = 0;                  ///< attempts after the one from the seed
   double time_budget_us = 0;             ///< > 0: no new attempt after this (results then depend on timing)
+  bool budget_in_cpu_time = false;       ///< measure the budget in this thread's CPU time, not wall time
   std::uint64_t generator_seed = 0x5EEDu;  ///< the restarts' generator seed: reproducible starts
 };
 
@@ -193,8 +195,15 @@ template <RobotModel Robot, class Scalar, class SolveOnce>
 IkResult<Robot, Scalar> solve_with_restarts(SolveOnce&& solve_once, const Configuration<Robot, Scalar>& seed,
                                             const JointBounds<Robot, Scalar>& bounds, const RestartOptions& options,
                                             Scalar orientation_weight_m_per_rad) {
-  using Clock = std::chrono::steady_clock;
-  const auto start = options.time_budget_us > 0 ? Clock::now() : Clock::time_point{};
+  const auto now_us = [&] {
+    if (options.budget_in_cpu_time) {
+      timespec t{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+      return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
+    }
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  const double start_us = options.time_budget_us > 0 ? now_us() : 0.0;
   IkResult<Robot, Scalar> best = solve_once(seed);
   if (best.status == IkStatus::converged || options.max_restarts <= 0) return best;
   const auto score = [&](const IkResult<Robot, Scalar>& r) {
@@ -204,9 +213,7 @@ IkResult<Robot, Scalar> solve_with_restarts(SolveOnce&& solve_once, const Config
   int iterations = best.iterations;
   Scalar best_score = score(best);
   for (int r = 1; r <= options.max_restarts; ++r) {
-    if (options.time_budget_us > 0 &&
-        std::chrono::duration<double, std::micro>(Clock::now() - start).count() >= options.time_budget_us)
-      break;
+    if (options.time_budget_us > 0 && now_us() - start_us >= options.time_budget_us) break;
     IkResult<Robot, Scalar> attempt = solve_once(random_configuration<Robot, Scalar>(bounds, rng));
     iterations += attempt.iterations;
     if (attempt.status == IkStatus::converged || score(attempt) < best_score) {
@@ -219,5 +226,47 @@ IkResult<Robot, Scalar> solve_with_restarts(SolveOnce&& solve_once, const Config
   best.iterations = iterations;
   return best;
 }
+
+namespace internal {
+
+/// y = (J diag(w) J^T + lambda I)^-1 b for a small fixed-size J (M x N), by forming the lower
+/// triangle of the normal matrix and an unpivoted Cholesky factorisation (SPD for lambda > 0).
+/// Hand-written because Eigen's fixed-size LLT and product paths are several times slower at
+/// these sizes (12 x 22 for four fingertips); measured in bench/ik.
+template <class Scalar, int M, int N, class DerivedB>
+Eigen::Matrix<Scalar, M, 1> weighted_normal_solve(const Eigen::Matrix<Scalar, M, N>& jac,
+                                                  const Eigen::Matrix<Scalar, N, 1>& w, Scalar lambda,
+                                                  const Eigen::MatrixBase<DerivedB>& b) {
+  const Eigen::Matrix<Scalar, N, M> jt = jac.transpose();
+  const Eigen::Matrix<Scalar, N, M> jwt = w.asDiagonal() * jt;
+  Eigen::Matrix<Scalar, M, M> l;
+  for (int c = 0; c < M; ++c)
+    for (int r = c; r < M; ++r) l(r, c) = jwt.col(r).dot(jt.col(c));
+  for (int k = 0; k < M; ++k) {
+    Scalar d = l(k, k) + lambda;
+    for (int p = 0; p < k; ++p) d -= l(k, p) * l(k, p);
+    d = std::sqrt(d);
+    l(k, k) = d;
+    for (int r = k + 1; r < M; ++r) {
+      Scalar s = l(r, k);
+      for (int p = 0; p < k; ++p) s -= l(r, p) * l(k, p);
+      l(r, k) = s / d;
+    }
+  }
+  Eigen::Matrix<Scalar, M, 1> y = b;
+  for (int r = 0; r < M; ++r) {
+    Scalar s = y[r];
+    for (int p = 0; p < r; ++p) s -= l(r, p) * y[p];
+    y[r] = s / l(r, r);
+  }
+  for (int r = M - 1; r >= 0; --r) {
+    Scalar s = y[r];
+    for (int p = r + 1; p < M; ++p) s -= l(p, r) * y[p];
+    y[r] = s / l(r, r);
+  }
+  return y;
+}
+
+}  // namespace internal
 
 }  // namespace hudor::retarget
