@@ -1,0 +1,1 @@
+hudor_add_app(hudor-reward SOURCES main.cpp)

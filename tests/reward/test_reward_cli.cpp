@@ -1,0 +1,160 @@
+// hudor-reward run as a user runs it: good arguments give the library's rewards, bad ones a
+// non-zero exit and one line naming the problem.
+
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "hudor/reward/object_rewards.hpp"
+#include "hudor/tracking/tracks_io.hpp"
+#include "hudor_test_support.hpp"
+
+namespace fs = std::filesystem;
+using hudor::tracking::PointTracksd;
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+Run run(const std::string& arguments) {
+  const std::string command = std::string("\"") + HUDOR_REWARD_CLI + "\" " + arguments + " 2>&1";
+  Run result;
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::array<char, 4096> buffer{};
+  while (const auto n = std::fread(buffer.data(), 1, buffer.size(), pipe)) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+fs::path dir() {
+  const auto d = fs::temp_directory_path() / "hudor_test_reward_cli";
+  fs::create_directories(d);
+  return d;
+}
+
+// An object of 40 points translated by (speed t, -speed t / 2) in frame t.
+PointTracksd moving(int frames, double speed) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-30.0, 30.0);
+  PointTracksd tracks(frames, 40);
+  Eigen::Matrix2Xd object(2, 40);
+  for (int n = 0; n < 40; ++n) object.col(n) << 240.0 + u(rng), 240.0 + u(rng);
+  for (int t = 0; t < frames; ++t) tracks.frame(t) = object.colwise() + Eigen::Vector2d(speed * t, -0.5 * speed * t);
+  return tracks;
+}
+
+std::string write(const std::string& name, const PointTracksd& tracks) {
+  const auto file = dir() / name;
+  fs::remove(hudor::tracking::visibility_path(file));
+  hudor::tracking::write_tracks(file, tracks, hudor::tracking::npy::DType::float64);
+  return "\"" + file.string() + "\"";
+}
+
+Eigen::VectorXd library_rewards(const PointTracksd& human, const PointTracksd& robot,
+                                const hudor::reward::RewardOptions& options = {}) {
+  return hudor::reward::object_rewards(hudor::reward::object_motion(human), hudor::reward::object_motion(robot), options);
+}
+
+void check_json(const Run& r, const Eigen::VectorXd& expected) {
+  REQUIRE(r.status == 0);
+  const auto json = nlohmann::json::parse(r.output);  // exactly one object, nothing else
+  REQUIRE(json.size() == 2);
+  REQUIRE(json.at("rewards").size() == static_cast<std::size_t>(expected.size()));
+  for (Eigen::Index t = 0; t < expected.size(); ++t)
+    CHECK(json["rewards"][static_cast<std::size_t>(t)].get<double>() == Approx(expected(t)).margin(1e-12));
+  CHECK(json.at("total").get<double>() == Approx(expected.sum()).margin(1e-9));
+}
+
+}  // namespace
+
+TEST_CASE("hudor-reward --json prints one object with the library's rewards and their total") {
+  const auto human = moving(10, 4.0), robot = moving(10, 3.0);
+  check_json(run("--human " + write("h.npy", human) + " --robot " + write("r.npy", robot) + " --json"),
+             library_rewards(human, robot));
+}
+
+TEST_CASE("hudor-reward prints one line per frame and the total") {
+  const auto human = moving(6, 4.0);
+  const auto r = run("--human " + write("h.npy", human) + " --robot " + write("r.npy", human));
+  REQUIRE(r.status == 0);
+  CHECK(r.output == "# frame reward\n0 0\n1 0\n2 0\n3 0\n4 0\n5 0\ntotal 0\n");
+}
+
+TEST_CASE("hudor-reward --last, --align resample and --rotation reach the reward") {
+  const auto human = moving(8, 4.0), robot = moving(12, 2.0);
+  hudor::reward::RewardOptions options;
+  options.last_frames = 5;
+  options.alignment = hudor::reward::Alignment::resample;
+  options.rotation = true;
+  check_json(run("--human " + write("h.npy", human) + " --robot " + write("r.npy", robot) +
+                 " --last 5 --align resample --rotation --json"),
+             library_rewards(human, robot, options));
+}
+
+TEST_CASE("hudor-reward uses the visibility file beside the tracks") {
+  const auto human = moving(5, 4.0);
+  auto robot = moving(5, 4.0);
+  robot.point(3, 7) << 9000.0, 9000.0;  // a stale estimate of a hidden point
+  const auto without = run("--human " + write("h.npy", human) + " --robot " + write("r.npy", robot) + " --json");
+  REQUIRE(without.status == 0);
+  CHECK(nlohmann::json::parse(without.output)["rewards"][3].get<double>() < -100.0);
+  robot.visible(3, 7) = false;
+  check_json(run("--human " + write("h.npy", human) + " --robot " + write("r.npy", robot) + " --json"),
+             Eigen::VectorXd::Zero(5));
+}
+
+TEST_CASE("hudor-reward refuses bad arguments with exit 2 and one line") {
+  const auto h = write("h.npy", moving(4, 1.0));
+  for (const auto& [arguments, expected] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"--robot " + h, "--human H.npy is required"},
+           {"--human " + h, "--robot R.npy is required"},
+           {"--human " + h + " --robot " + h + " --last", "--last expects a value"},
+           {"--human " + h + " --robot " + h + " --last x", "--last expects a positive integer, got 'x'"},
+           {"--human " + h + " --robot " + h + " --align dtw", "--align expects truncate or resample, got 'dtw'"},
+           {"--human " + h + " --robot " + h + " --frobnicate", "unknown argument '--frobnicate'"}}) {
+    const auto r = run(arguments);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.output, Catch::Contains(expected));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+  }
+}
+
+TEST_CASE("hudor-reward refuses unusable inputs with exit 1, naming the file and the field") {
+  const auto fixtures = hudor::test::source_dir() / "tests/reward/fixtures";
+  const auto h = write("h.npy", moving(4, 1.0));
+  for (const auto& [file, expected] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"bad_nan.npy", "field 'positions': frame 2, point 1, y is nan"},
+           {"bad_truncated.npy", "truncated"},
+           {"bad_dtype_int64.npy", "'<i8'"},
+           {"bad_empty_points.npy", "(4, 0, 2)"},
+           {"bad_visibility_shape.npy", "bad_visibility_shape.vis.npy: field 'shape'"},
+           {"missing.npy", "missing.npy: cannot open"}}) {
+    const auto r = run("--human " + h + " --robot \"" + (fixtures / file).string() + "\"");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Catch::Contains(file) && Catch::Contains(expected));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+  }
+}
+
+TEST_CASE("hudor-reward reports frames with too few visible points instead of printing NaN") {
+  auto robot = moving(4, 1.0);
+  for (int n = 0; n < 40; ++n) robot.visible(2, n) = n < 2;
+  const auto r = run("--human " + write("h.npy", moving(4, 1.0)) + " --robot " + write("r.npy", robot));
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Catch::Contains("r.npy: field 'visible': frame 2 has 2"));
+  CHECK(r.output.find("nan") == std::string::npos);
+}
