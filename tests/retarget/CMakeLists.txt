@@ -9,3 +9,9 @@ endif()
 hudor_add_test(test_retarget_data
   SOURCES test_demonstration.cpp test_calibration.cpp test_alignment.cpp
   LIBS nlohmann_json::nlohmann_json)
+
+if(TARGET hudor::vision)
+  hudor_add_test(test_vision_calibration
+    SOURCES test_vision_calibration.cpp
+    LIBS hudor::vision nlohmann_json::nlohmann_json)
+endif()
