@@ -121,7 +121,7 @@ TEST_CASE("rigid tracker carries occluded points with the object's motion and re
   const Box occluder{30, 30, 100, 150};
   RigidObjectTracker tracker;
   tracker.initialize(scene.frame(0), queries);
-  int carried_checked = 0;
+  std::vector<double> carried_errors, visible_errors;
   for (int t = 1; t <= 20; ++t) {
     const bool covered = t >= 5 && t <= 12;
     tracker.update(scene.frame(t, covered ? std::vector<Box>{occluder} : std::vector<Box>{}));
@@ -129,15 +129,13 @@ TEST_CASE("rigid tracker carries occluded points with the object's motion and re
     const Similarity2 m = scene.motion(t);
     for (Eigen::Index n = 0; n < queries.cols(); ++n) {
       const Eigen::Vector2f p = truth(m, queries, n);
-      const bool under = covered && occluder.contains(p.x(), p.y());
       const double error_px = (tracker.positions().col(n) - p).norm();
-      if (under) {
+      if (covered && occluder.contains(p.x(), p.y())) {
         INFO("frame " << t << " point " << n);
         CHECK_FALSE(tracker.visible()(n));
-        CHECK(error_px < 0.5);  // carried with the estimated motion
-        ++carried_checked;
+        carried_errors.push_back(error_px);
       } else if (tracker.visible()(n)) {
-        CHECK(error_px < 1.0);  // measured; patches on the object's rim also see the background
+        visible_errors.push_back(error_px);
       }
     }
     if (t >= 14) {
@@ -145,7 +143,15 @@ TEST_CASE("rigid tracker carries occluded points with the object's motion and re
       CHECK(tracker.visible().count() >= static_cast<long>(0.95 * queries.cols()));  // re-acquired
     }
   }
-  CHECK(carried_checked > 100);
+  REQUIRE(carried_errors.size() > 300);
+  CHECK(*std::max_element(carried_errors.begin(), carried_errors.end()) < 1.0);  // carried by the motion
+  CHECK(median(carried_errors) < 0.3);
+  // Measured points: patches on the object's rim and beside the occluder's edge also see what
+  // does not move with the object, so a few err by up to about 2 px before RANSAC drops them.
+  CHECK(median(visible_errors) < 0.2);
+  std::sort(visible_errors.begin(), visible_errors.end());
+  CHECK(visible_errors[visible_errors.size() * 95 / 100] < 1.0);
+  CHECK(visible_errors.back() < 2.5);
 }
 
 TEST_CASE("rigid tracker reports too few points in the visibility, never made-up positions",

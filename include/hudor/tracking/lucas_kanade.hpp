@@ -29,9 +29,14 @@ struct LucasKanadeOptions {
   double epsilon_px = 0.01;                  ///< per-level stop when an update is below this
   double min_eigen_threshold = 1e-4;         ///< OpenCV's test that a patch has texture to follow
   float forward_backward_limit_px = 1.0f;    ///< largest round-trip error of a visible point
-  int patch_px = 11;                         ///< side of the patch compared before and after a step
-  double min_patch_correlation = 0.7;        ///< normalised cross-correlation of those patches; a
-                                             ///< replaced or covered patch falls below (-1: off)
+  // The patch check: the patches before and after a step match when their normalised
+  // cross-correlation reaches min_patch_correlation (robust to lighting) or, for a flat patch (grey
+  // level deviation below flat_patch_std, no defined correlation), when their mean absolute
+  // difference stays within max_patch_difference.
+  int patch_px = 11;                    ///< side of the compared patches
+  double min_patch_correlation = 0.7;   ///< -1 turns the patch check off
+  double flat_patch_std = 6.0;          ///< grey levels
+  double max_patch_difference = 12.0;   ///< grey levels
 };
 
 namespace internal {
@@ -73,18 +78,28 @@ struct Pyramid {
   }
 };
 
-/// Normalised cross-correlation of the patch of `a` at `pa` and the patch of `b` at `pb` (grey
-/// images, sub-pixel centres); -1 for a flat patch, whose correlation is undefined.
-struct PatchCorrelation {
+/// Whether the patch of `a` at `pa` and the patch of `b` at `pb` (grey images, sub-pixel centres)
+/// show the same thing: correlated (robust to lighting) or nearly equal (for flat patches).
+struct PatchMatch {
   cv::Mat patch_a, patch_b, result;
 
-  double operator()(const cv::Mat& a, const cv::Point2f& pa, const cv::Mat& b, const cv::Point2f& pb, int side_px) {
-    const cv::Size patch(side_px, side_px);
+  bool operator()(const cv::Mat& a, const cv::Point2f& pa, const cv::Mat& b, const cv::Point2f& pb,
+                  const LucasKanadeOptions& options, double min_correlation) {
+    const cv::Size patch(options.patch_px, options.patch_px);
     cv::getRectSubPix(a, patch, pa, patch_a, CV_32F);
     cv::getRectSubPix(b, patch, pb, patch_b, CV_32F);
-    cv::matchTemplate(patch_b, patch_a, result, cv::TM_CCOEFF_NORMED);
-    const double value = result.at<float>(0, 0);
-    return std::isfinite(value) ? value : -1.0;
+    return alike(patch_a, patch_b, options, min_correlation);
+  }
+
+  // The same test on two patches already cut out (CV_32F, same size).
+  bool alike(const cv::Mat& first, const cv::Mat& second, const LucasKanadeOptions& options, double min_correlation) {
+    cv::Scalar mean, deviation;
+    cv::meanStdDev(first, mean, deviation);
+    if (deviation[0] < options.flat_patch_std)
+      return cv::norm(first, second, cv::NORM_L1) / static_cast<double>(first.total()) <= options.max_patch_difference;
+    cv::matchTemplate(second, first, result, cv::TM_CCOEFF_NORMED);
+    const double correlation = result.at<float>(0, 0);
+    return std::isfinite(correlation) && correlation >= min_correlation;
   }
 };
 
@@ -93,12 +108,13 @@ struct ForwardBackwardPass {
   std::vector<cv::Point2f> from, to, back;
   std::vector<unsigned char> status_forward, status_backward;
   std::vector<float> error;
-  PatchCorrelation correlation;
+  PatchMatch patch_match;
 
   // Tracks `from` (in `a`) to `to` (in `b`), starting from the initial guesses already in `to` when
   // use_initial_guess. ok(i): tracked both ways, back within the limit, inside the frame, and the
   // patches before and after correlated.
-  void run(const Pyramid& a, const Pyramid& b, const LucasKanadeOptions& options, bool use_initial_guess) {
+  void run(const Pyramid& a, const Pyramid& b, const LucasKanadeOptions& options, bool use_initial_guess,
+           double min_correlation) {
     const cv::Size window(options.window_px, options.window_px);
     const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options.max_iterations,
                                     options.epsilon_px);
@@ -119,8 +135,8 @@ struct ForwardBackwardPass {
       const cv::Point2f d = back[i] - from[i];
       status_forward[i] = status_forward[i] != 0 && status_backward[i] != 0 && d.dot(d) <= limit_sq &&
                           inside(to[i], size) && std::isfinite(to[i].x) && std::isfinite(to[i].y);
-      if (status_forward[i] && options.min_patch_correlation > -1)
-        status_forward[i] = correlation(a.grey, from[i], b.grey, to[i], options.patch_px) >= options.min_patch_correlation;
+      if (status_forward[i] && min_correlation > -1)
+        status_forward[i] = patch_match(a.grey, from[i], b.grey, to[i], options, min_correlation);
     }
   }
 
@@ -158,7 +174,7 @@ class LucasKanadeTracker {
       pass_.from.emplace_back(positions_(0, n), positions_(1, n));
       active_.push_back(static_cast<int>(n));
     }
-    pass_.run(previous_, current_, options_, false);
+    pass_.run(previous_, current_, options_, false, options_.min_patch_correlation);
     for (std::size_t i = 0; i < active_.size(); ++i) {
       const int n = active_[i];
       if (pass_.ok(i))

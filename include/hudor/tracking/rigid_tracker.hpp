@@ -2,20 +2,23 @@
 // A tracker for a rigid object under occlusion (the normal case: the robot's hand covers the object
 // it pushes). Each frame:
 //  1. the points still followed are tracked by Lucas-Kanade with the forward-backward and patch
-//     checks, starting from a constant-velocity prediction;
-//  2. the object's 2-D motion from the first frame (similarity or homography) is fitted with RANSAC
-//     to those that passed; RANSAC's inliers are the visible points, at their measured positions;
-//  3. every other point is carried along with the motion (position = motion(query), not visible);
-//  4. carried points are re-acquired when they reappear: tracked from the first frame to the
-//     motion's prediction, accepted when the forward-backward check passes, the result lies within
-//     reacquire_limit_px of the prediction and the patch still looks like the first frame's
-//     (normalised cross-correlation at least min_reacquire_correlation).
-// When fewer than min_points follow the motion, it is not estimated: status() says too_few_points,
-// every point of that frame is invisible, and positions are the last estimates, never made up.
-// Then every point is searched for afresh near its last estimate; RANSAC keeps those that agree.
+//     checks, starting from where the last frame's motion would take them;
+//  2. the object's image motion over a short window (from window_frames back to now; similarity or
+//     homography) is fitted with RANSAC to the points that passed; its inliers are the visible
+//     points, at their measured positions. A short window keeps the model adequate when the object
+//     also tilts out of the image plane, which one motion from the first frame cannot follow, and
+//     is long enough for a point dragged along an occluder's edge to drift out of the inliers;
+//  3. every other point is carried along with that motion and marked occluded;
+//  4. carried points are re-acquired when they reappear: the patch each showed when last visible is
+//     searched for within reacquire_limit_px of the carried position, and accepted when it matches
+//     (the patch check of LucasKanadeOptions, with min_reacquire_correlation).
+// When fewer than min_points follow the object, its motion is not estimated: status() says
+// too_few_points, every point of that frame is invisible and keeps its last estimate (never a made-up
+// position); the next frames search for every point afresh near its last estimate.
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <vector>
 
@@ -29,7 +32,7 @@
 
 namespace hudor::tracking {
 
-/// The object's image motion fitted to the visible points.
+/// The object's image motion between two frames, fitted to the visible points.
 enum class MotionModel {
   similarity,  ///< rotation, uniform scale, translation (4 dof): a card moving on a table
   homography,  ///< 8 dof: a planar face seen in perspective; needs more points
@@ -39,10 +42,12 @@ enum class MotionModel {
 struct RigidTrackerOptions {
   LucasKanadeOptions lucas_kanade{};
   MotionModel motion_model = MotionModel::similarity;
-  double ransac_threshold_px = 2.0;        ///< reprojection error of a RANSAC inlier
+  int window_frames = 6;                   ///< the motion is fitted from this many frames back
+  double ransac_threshold_px = 2.0;        ///< reprojection error of a RANSAC inlier over the window
   int min_points = 8;                      ///< fewest inliers for which the motion is trusted
-  float reacquire_limit_px = 2.0f;         ///< a re-acquired point lies this close to the prediction
-  double min_reacquire_correlation = 0.8;  ///< its patch's correlation with the first frame's
+  int reacquire_limit_px = 1;              ///< a re-acquired point lies this close to its carried position
+  int search_radius_px = 8;                ///< search radius around last estimates once the object was lost
+  double min_reacquire_correlation = 0.85; ///< patch correlation a re-acquired point needs
 };
 
 /// What the last update could say about the object.
@@ -63,14 +68,16 @@ class RigidObjectTracker {
     internal::check_frame(first_frame, cv::Size(), "RigidObjectTracker");
     internal::check_queries(queries_px, first_frame.size(), "RigidObjectTracker");
     size_ = first_frame.size();
-    queries_ = queries_px;
     positions_ = queries_px;
+    history_.clear();
+    push_history();
+    const auto count = static_cast<std::size_t>(queries_px.cols());
     visible_.setConstant(queries_px.cols(), true);
-    followed_.assign(static_cast<std::size_t>(queries_px.cols()), 1);
-    first_.build(first_frame, options_.lucas_kanade);
-    previous_.build(first_frame, options_.lucas_kanade);  // its own buffers: first_ must stay untouched
-    motion_ = previous_motion_ = cv::Matx33d::eye();
-    velocity_known_ = false;
+    followed_.assign(count, 1);
+    templates_.assign(count, cv::Mat());
+    previous_.build(first_frame, options_.lucas_kanade);
+    for (std::size_t n = 0; n < count; ++n) store_template(n, previous_.grey);
+    model_ = cv::Matx33d::eye();
     status_ = RigidTrackStatus::tracking;
   }
 
@@ -78,60 +85,72 @@ class RigidObjectTracker {
   void update(const cv::Mat& frame) {
     internal::check_frame(frame, size_, "RigidObjectTracker");
     current_.build(frame, options_.lucas_kanade);
-    const auto count = static_cast<std::size_t>(queries_.cols());
+    const auto count = static_cast<std::size_t>(positions_.cols());
+    const Eigen::Matrix2Xf& last = history_.back();
 
-    // 1. Lucas-Kanade for the points still followed, from where the last frame's motion would take
-    // them (constant velocity), so that the pyramid has less to find.
+    // 1. Lucas-Kanade for the points still followed, from a constant-velocity prediction.
     pass_.from.clear();
     pass_.to.clear();
     active_.clear();
     for (std::size_t n = 0; n < count; ++n) {
       if (!followed_[n]) continue;
       const auto col = static_cast<Eigen::Index>(n);
-      pass_.from.emplace_back(positions_(0, col), positions_(1, col));
-      const Eigen::Vector2f step =
-          velocity_known_ ? Eigen::Vector2f(predict(motion_, col) - predict(previous_motion_, col)) : Eigen::Vector2f::Zero();
-      pass_.to.emplace_back(positions_(0, col) + step.x(), positions_(1, col) + step.y());
+      const Eigen::Vector2f velocity =
+          history_.size() >= 2 ? Eigen::Vector2f(last.col(col) - history_[history_.size() - 2].col(col)) : Eigen::Vector2f::Zero();
+      pass_.from.emplace_back(last(0, col), last(1, col));
+      pass_.to.emplace_back(last(0, col) + velocity.x(), last(1, col) + velocity.y());
       active_.push_back(static_cast<int>(n));
     }
-    pass_.run(previous_, current_, options_.lucas_kanade, true);
+    pass_.run(previous_, current_, options_.lucas_kanade, true, options_.lucas_kanade.min_patch_correlation);
     measured_.assign(count, 0);
+    const bool was_lost = status_ == RigidTrackStatus::too_few_points;
     for (std::size_t i = 0; i < active_.size(); ++i) {
-      const auto n = static_cast<std::size_t>(active_[i]);
       if (!pass_.ok(i)) continue;
+      const auto n = static_cast<std::size_t>(active_[i]);
+      // Points followed while the object was lost may have slid onto something else: they count
+      // again only if they still look as they did when last visible.
+      if (was_lost && !matches_template(n, pass_.to[i])) continue;
       measured_[n] = 1;
-      positions_.col(static_cast<Eigen::Index>(n)) << pass_.to[i].x, pass_.to[i].y;
+      set_point(n, pass_.to[i]);
     }
 
-    // 2. The motion from the first frame, fitted to the measured points. When too few are left,
-    // try to re-acquire the others where they were last estimated (an object uncovered in place).
-    // The stale estimates only seed the search: RANSAC then keeps the points that agree.
-    const cv::Matx33d last_motion = motion_;
-    const bool was_tracking = status_ == RigidTrackStatus::tracking;
+    // 2. The motion since the window's first frame. When too few points are measured (the object
+    // was lost, or is being uncovered), search for every other point near its last estimate first.
     bool motion_known = estimate_motion();
-    if (!motion_known && reacquire(measured_, std::numeric_limits<float>::infinity()) > 0)
+    if (!motion_known) {
+      reacquire(measured_, options_.search_radius_px);
       motion_known = estimate_motion();
-    velocity_known_ = motion_known && was_tracking;
-    previous_motion_ = last_motion;
+    }
     if (!motion_known) {
       status_ = RigidTrackStatus::too_few_points;
       visible_.setConstant(false);
+      for (std::size_t n = 0; n < count; ++n)
+        if (!measured_[n]) positions_.col(static_cast<Eigen::Index>(n)) = last.col(static_cast<Eigen::Index>(n));
       followed_ = measured_;  // keep following what is still measured; the rest keep their last estimate
+      history_.clear();       // the motion restarts from the next frame it is known in
+      push_history();
       std::swap(previous_, current_);
       return;
     }
     status_ = RigidTrackStatus::tracking;
 
     // 3. Inliers are visible at their measured positions; the rest ride along with the motion.
+    const Eigen::Matrix2Xf& base = history_.front();
     for (std::size_t n = 0; n < count; ++n) {
-      const bool keep = measured_[n] && inlier_[n];
-      followed_[n] = keep ? 1 : 0;
-      if (!keep) positions_.col(static_cast<Eigen::Index>(n)) = predict(motion_, static_cast<Eigen::Index>(n));
+      followed_[n] = measured_[n] && inlier_[n] ? 1 : 0;
+      if (!followed_[n]) {
+        const auto col = static_cast<Eigen::Index>(n);
+        set_point(n, apply(model_, cv::Point2f(base(0, col), base(1, col))));
+      }
     }
 
-    // 4. Re-acquisition of the carried points where the motion puts them.
+    // 4. Re-acquisition of the carried points near where the motion puts them.
     reacquire(followed_, options_.reacquire_limit_px);
-    for (std::size_t n = 0; n < count; ++n) visible_(static_cast<Eigen::Index>(n)) = followed_[n] != 0;
+    for (std::size_t n = 0; n < count; ++n) {
+      visible_(static_cast<Eigen::Index>(n)) = followed_[n] != 0;
+      if (followed_[n]) store_template(n, current_.grey);
+    }
+    push_history();
     std::swap(previous_, current_);
   }
 
@@ -139,26 +158,40 @@ class RigidObjectTracker {
   [[nodiscard]] const Visibility& visible() const { return visible_; }
   [[nodiscard]] int num_points() const { return static_cast<int>(positions_.cols()); }
   [[nodiscard]] RigidTrackStatus status() const { return status_; }
-  /// The last estimated motion, first frame to current (3 x 3, pixels; a similarity has last row 0 0 1).
-  [[nodiscard]] const cv::Matx33d& motion() const { return motion_; }
+  /// The last estimated motion (3 x 3, pixels), from the window's first frame to the frame the
+  /// object was last tracked in.
+  [[nodiscard]] const cv::Matx33d& motion() const { return model_; }
   [[nodiscard]] const RigidTrackerOptions& options() const { return options_; }
 
  private:
-  // Where `motion` takes query n.
-  [[nodiscard]] Eigen::Vector2f predict(const cv::Matx33d& motion, Eigen::Index n) const {
-    const cv::Vec3d p = motion * cv::Vec3d(queries_(0, n), queries_(1, n), 1.0);
-    return {static_cast<float>(p[0] / p[2]), static_cast<float>(p[1] / p[2])};
+  [[nodiscard]] cv::Point2f point(std::size_t n) const {
+    return {positions_(0, static_cast<Eigen::Index>(n)), positions_(1, static_cast<Eigen::Index>(n))};
+  }
+  void set_point(std::size_t n, const cv::Point2f& p) { positions_.col(static_cast<Eigen::Index>(n)) << p.x, p.y; }
+
+  static cv::Point2f apply(const cv::Matx33d& m, const cv::Point2f& p) {
+    const cv::Vec3d q = m * cv::Vec3d(p.x, p.y, 1.0);
+    return {static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2])};
   }
 
+  void store_template(std::size_t n, const cv::Mat& grey) {
+    const int side = options_.lucas_kanade.patch_px;
+    cv::getRectSubPix(grey, cv::Size(side, side), point(n), templates_[n], CV_32F);
+  }
+
+  // Fits the motion from the window's first frame to now to the measured points; marks RANSAC's
+  // inliers. Over several frames a point dragged by an occluder's edge drifts beyond the RANSAC
+  // threshold even when each single step of its drift is within it.
   bool estimate_motion() {
-    const auto count = static_cast<std::size_t>(queries_.cols());
+    const auto count = static_cast<std::size_t>(positions_.cols());
+    const Eigen::Matrix2Xf& base = history_.front();
     src_.clear();
     dst_.clear();
     index_.clear();
     for (std::size_t n = 0; n < count; ++n) {
       if (!measured_[n]) continue;
-      src_.emplace_back(queries_(0, n), queries_(1, n));
-      dst_.emplace_back(positions_(0, n), positions_(1, n));
+      src_.emplace_back(base(0, static_cast<Eigen::Index>(n)), base(1, static_cast<Eigen::Index>(n)));
+      dst_.push_back(point(n));
       index_.push_back(static_cast<int>(n));
     }
     inlier_.assign(count, 0);
@@ -183,45 +216,55 @@ class RigidObjectTracker {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         if (!std::isfinite(m(r, c))) return false;
-    motion_ = m;
+    model_ = m;
     return true;
   }
 
-  // Tries to find each point with found[n] == 0 within limit_px of its current estimate, tracking
-  // it from the first frame; marks and moves those found. Returns how many were found.
-  int reacquire(std::vector<unsigned char>& found, float limit_px) {
-    const auto count = static_cast<std::size_t>(queries_.cols());
-    const float half_patch = 0.5f * static_cast<float>(options_.lucas_kanade.patch_px);
-    const auto well_inside = [&](const cv::Point2f& p) {
-      return p.x >= half_patch && p.y >= half_patch && p.x <= size_.width - 1 - half_patch &&
-             p.y <= size_.height - 1 - half_patch;
-    };
-    reacquire_pass_.from.clear();
-    reacquire_pass_.to.clear();
-    active_.clear();
-    for (std::size_t n = 0; n < count; ++n) {
-      if (found[n]) continue;
-      const auto col = static_cast<Eigen::Index>(n);
-      const cv::Point2f guess(positions_(0, col), positions_(1, col));
-      if (!well_inside(guess)) continue;
-      reacquire_pass_.from.emplace_back(queries_(0, col), queries_(1, col));
-      reacquire_pass_.to.push_back(guess);
-      active_.push_back(static_cast<int>(n));
-    }
-    if (active_.empty()) return 0;
-    LucasKanadeOptions lk = options_.lucas_kanade;
-    lk.min_patch_correlation = options_.min_reacquire_correlation;  // against the first frame
-    reacquire_pass_.run(first_, current_, lk, true);
-    const float limit_sq = limit_px * limit_px;
+  void push_history() {
+    history_.push_back(positions_);
+    while (static_cast<int>(history_.size()) > std::max(1, options_.window_frames)) history_.pop_front();
+  }
+
+  // Whether the current frame around p looks like point n's patch when it was last visible.
+  bool matches_template(std::size_t n, const cv::Point2f& p) {
+    const int side = options_.lucas_kanade.patch_px;
+    cv::getRectSubPix(current_.grey, cv::Size(side, side), p, patch_, CV_32F);
+    return patch_match_.alike(templates_[n], patch_, options_.lucas_kanade, options_.min_reacquire_correlation);
+  }
+
+  // Searches the current frame for the stored patch of each point with found[n] == 0, within
+  // radius_px of its current estimate; marks and moves those that match. Returns how many.
+  int reacquire(std::vector<unsigned char>& found, int radius_px) {
+    const auto& lk = options_.lucas_kanade;
+    const int side = lk.patch_px;
+    const float margin = 0.5f * static_cast<float>(side) + static_cast<float>(radius_px);
     int reacquired = 0;
-    for (std::size_t i = 0; i < active_.size(); ++i) {
-      if (!reacquire_pass_.ok(i)) continue;
-      const auto col = static_cast<Eigen::Index>(active_[i]);
-      const cv::Point2f point = reacquire_pass_.to[i];
-      const cv::Point2f d = point - cv::Point2f(positions_(0, col), positions_(1, col));
-      if (d.dot(d) > limit_sq || !well_inside(point)) continue;
-      positions_.col(col) << point.x, point.y;
-      found[static_cast<std::size_t>(col)] = 1;
+    for (std::size_t n = 0; n < found.size(); ++n) {
+      if (found[n]) continue;
+      const cv::Point2f guess = point(n);
+      if (guess.x < margin || guess.y < margin || guess.x > size_.width - 1 - margin ||
+          guess.y > size_.height - 1 - margin)
+        continue;
+      // Best sum of squared differences over whole-pixel shifts, refined by a parabola through it.
+      cv::getRectSubPix(current_.grey, cv::Size(side + 2 * radius_px, side + 2 * radius_px), guess, region_, CV_32F);
+      cv::matchTemplate(region_, templates_[n], scores_, cv::TM_SQDIFF);
+      cv::Point best;
+      cv::minMaxLoc(scores_, nullptr, nullptr, &best, nullptr);
+      const auto refine = [&](float minus, float centre, float plus) {
+        const float curvature = minus - 2 * centre + plus;
+        return curvature > 0 ? 0.5f * (minus - plus) / curvature : 0.0f;
+      };
+      cv::Point2f offset(static_cast<float>(best.x - radius_px), static_cast<float>(best.y - radius_px));
+      if (best.x > 0 && best.x < scores_.cols - 1)
+        offset.x += refine(scores_.at<float>(best.y, best.x - 1), scores_.at<float>(best.y, best.x),
+                           scores_.at<float>(best.y, best.x + 1));
+      if (best.y > 0 && best.y < scores_.rows - 1)
+        offset.y += refine(scores_.at<float>(best.y - 1, best.x), scores_.at<float>(best.y, best.x),
+                           scores_.at<float>(best.y + 1, best.x));
+      const cv::Point2f candidate = guess + offset;
+      if (!matches_template(n, candidate)) continue;
+      set_point(n, candidate);
+      found[n] = 1;
       ++reacquired;
     }
     return reacquired;
@@ -229,15 +272,18 @@ class RigidObjectTracker {
 
   RigidTrackerOptions options_;
   cv::Size size_;
-  Eigen::Matrix2Xf queries_, positions_;
+  Eigen::Matrix2Xf positions_;
+  std::deque<Eigen::Matrix2Xf> history_;  // positions in the window's frames, the last frame last
   Visibility visible_;
   std::vector<unsigned char> followed_, measured_, inlier_, ransac_inliers_;
-  internal::Pyramid first_, previous_, current_;
-  internal::ForwardBackwardPass pass_, reacquire_pass_;
+  std::vector<cv::Mat> templates_;  // each point's patch when last visible
+  internal::Pyramid previous_, current_;
+  internal::ForwardBackwardPass pass_;
+  internal::PatchMatch patch_match_;
   std::vector<int> active_, index_;
   std::vector<cv::Point2f> src_, dst_;
-  cv::Matx33d motion_ = cv::Matx33d::eye(), previous_motion_ = cv::Matx33d::eye();
-  bool velocity_known_ = false;
+  cv::Mat region_, scores_, patch_;
+  cv::Matx33d model_ = cv::Matx33d::eye();
   RigidTrackStatus status_ = RigidTrackStatus::tracking;
 };
 
