@@ -15,7 +15,7 @@ hudor_add_test(hudor-test-codegen-cli SOURCES cli_test.cpp
   DEFINITIONS HUDOR_CODEGEN_EXE="$<TARGET_FILE:hudor-codegen>" "HUDOR_ROBOT_SPECS=\"${robot_specs}\"")
 add_dependencies(hudor-test-codegen-cli hudor-codegen)
 
-if(HUDOR_HAVE_KDL)
+if(TARGET hudor_kdl_reference)
   hudor_add_test(hudor-test-codegen-model SOURCES generated_model_test.cpp LIBS hudor_kdl_reference
     DEFINITIONS HUDOR_TEST_ROBOT_URDF="${CMAKE_CURRENT_SOURCE_DIR}/test_robot.urdf")
   target_include_directories(hudor-test-codegen-model PRIVATE ${PROJECT_SOURCE_DIR}/tests/kinematics)

@@ -5,7 +5,8 @@
 //
 // double and float: Cody-Waite reduction by pi/2 (three-part constant from fdlibm) and fdlibm's
 // minimax polynomials on [-pi/4, pi/4], written branch-free over the array so that GCC and Clang
-// vectorise the loop; float is computed in double and rounded. Measured against glibc's sin/cos
+// vectorise the loop (SSE2, or AVX2 chosen at run time on x86-64); float is computed in double and
+// rounded. Measured against glibc's sin/cos
 // (tests/kinematics/sincos_test.cpp): at most 1 ulp of error on |x| <= 1000 rad, 2 ulps up to
 // 2^18 rad (the reduced argument is rounded once more there); larger or
 // non-finite angles fall back to std::sin/std::cos element by element.
@@ -14,7 +15,9 @@
 // Do not compile the callers with -ffast-math: the rounding trick below relies on IEEE addition.
 
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstddef>
 #include <type_traits>
 
@@ -32,38 +35,70 @@ inline constexpr double k_pio2_2 = 0x1.0b4611a6p-34;       // next 33 bits
 inline constexpr double k_pio2_2t = 0x1.3198a2e037073p-69;  // the rest, rounded
 inline constexpr double k_round_magic = 0x1.8p52;           // (x + M) - M rounds x to an integer
 
+// One lane: x -> sin x, cos x for |x| <= k_sincos_reduction_limit. Inlined into the loops below,
+// which the compiler vectorises.
+[[gnu::always_inline]] inline void sincos_lane(double x, double& sin_out, double& cos_out) {
+  const double t = x * k_two_over_pi + k_round_magic;
+  const double j = t - k_round_magic;                                   // nearest quadrant index
+  const double r = ((x - j * k_pio2_1) - j * k_pio2_2) - j * k_pio2_2t;  // |r| <= ~pi/4
+  const double z = r * r;
+  // fdlibm __kernel_sin
+  const double sr = r + (z * r) * (-1.66666666666666324348e-01 +
+                                   z * (8.33333333332248946124e-03 +
+                                        z * (-1.98412698298579493134e-04 +
+                                             z * (2.75573137070700676789e-06 +
+                                                  z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  // fdlibm __kernel_cos
+  const double w2 = z * z;
+  const double pr = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * 2.48015872894767294178e-05)) +
+                    w2 * w2 * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+  const double hz = 0.5 * z;
+  const double w = 1.0 - hz;
+  const double cr = w + (((1.0 - w) - hz) + z * pr);
+  // The quadrant j mod 4 sits in the low bits of t: odd quadrants swap sin and cos, and the sign
+  // bits flip in quadrants 2, 3 (sin) and 1, 2 (cos). Integer lanes, no branches.
+  const std::uint64_t q = std::bit_cast<std::uint64_t>(t);
+  const std::uint64_t swap = std::uint64_t{0} - (q & 1);
+  const std::uint64_t sb = std::bit_cast<std::uint64_t>(sr);
+  const std::uint64_t cb = std::bit_cast<std::uint64_t>(cr);
+  sin_out = std::bit_cast<double>(((sb & ~swap) | (cb & swap)) ^ ((q & 2) << 62));
+  cos_out = std::bit_cast<double>(((cb & ~swap) | (sb & swap)) ^ (((q + 1) & 2) << 62));
+}
+
+template <std::size_t N>
+inline void sincos_lanes(const double* __restrict x, double* __restrict s, double* __restrict c) {
+  for (std::size_t i = 0; i < N; ++i) sincos_lane(x[i], s[i], c[i]);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__)
+#define HUDOR_SINCOS_AVX2_DISPATCH 1
+// The same loop compiled for AVX2 (4 lanes instead of SSE2's 2), chosen at run time. No FMA: the
+// results are bit-identical to the SSE2 path, so they do not depend on the machine.
+template <std::size_t N>
+[[gnu::target("avx2")]] inline void sincos_lanes_avx2(const double* __restrict x, double* __restrict s,
+                                                      double* __restrict c) {
+  for (std::size_t i = 0; i < N; ++i) sincos_lane(x[i], s[i], c[i]);
+}
+
+inline bool cpu_has_avx2() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
+#endif
+
 template <std::size_t N>
 inline void sincos_double(const double* x, double* s, double* c) {
-  for (std::size_t i = 0; i < N; ++i) {
-    const double xi = x[i];
-    const double j = (xi * k_two_over_pi + k_round_magic) - k_round_magic;  // nearest quadrant index
-    const double r = ((xi - j * k_pio2_1) - j * k_pio2_2) - j * k_pio2_2t;  // |r| <= ~pi/4
-    const double z = r * r;
-    // fdlibm __kernel_sin
-    const double sr = r + (z * r) * (-1.66666666666666324348e-01 +
-                                     z * (8.33333333332248946124e-03 +
-                                          z * (-1.98412698298579493134e-04 +
-                                               z * (2.75573137070700676789e-06 +
-                                                    z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-    // fdlibm __kernel_cos
-    const double w2 = z * z;
-    const double pr = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * 2.48015872894767294178e-05)) +
-                      w2 * w2 * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
-    const double hz = 0.5 * z;
-    const double w = 1.0 - hz;
-    const double cr = w + (((1.0 - w) - hz) + z * pr);
-    // Quadrant m = j mod 4 as exact 0/1 selectors, without integer conversion (keeps the loop in
-    // one vector type).
-    const double j4 = (j * 0.25 - 0.375 + k_round_magic) - k_round_magic;  // floor(j / 4)
-    const double m = j - 4.0 * j4;                                          // 0, 1, 2, 3
-    const double hi = (m * 0.5 - 0.25 + k_round_magic) - k_round_magic;     // m >= 2
-    const double odd = m - 2.0 * hi;                                        // m is 1 or 3
-    const double even = 1.0 - odd;
-    const double sin_sign = 1.0 - 2.0 * hi;
-    const double cos_sign = 1.0 - 2.0 * (odd + hi - 2.0 * odd * hi);
-    s[i] = sin_sign * (even * sr + odd * cr);
-    c[i] = cos_sign * (even * cr + odd * sr);
-  }
+#ifdef HUDOR_SINCOS_AVX2_DISPATCH
+  if (N >= 4 && cpu_has_avx2())
+    sincos_lanes_avx2<N>(x, s, c);
+  else
+    sincos_lanes<N>(x, s, c);
+#else
+  sincos_lanes<N>(x, s, c);
+#endif
   for (std::size_t i = 0; i < N; ++i) {
     if (!(std::abs(x[i]) <= k_sincos_reduction_limit)) {
       s[i] = std::sin(x[i]);
