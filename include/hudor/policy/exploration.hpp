@@ -1,0 +1,151 @@
+#pragma once
+// Exploration for the residual policy: Ornstein-Uhlenbeck noise, HuDOR's scheduled variant that
+// re-anchors the process to the policy's action, and exploration masks over the 12 fingertip
+// axes with the paper's four tasks as named constants.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "hudor/policy/checkpoint.hpp"
+#include "hudor/policy/rng.hpp"
+
+namespace hudor::policy {
+
+/// The 12 fingertip axes, ordered [index, middle, ring, thumb] x [x, y, z] (as the reference's offset_mask).
+inline constexpr int k_fingertip_axes = 12;
+using ExplorationMask = std::array<bool, k_fingertip_axes>;
+
+/// Axis index of finger f (0 index, 1 middle, 2 ring, 3 thumb) along a (0 x, 1 y, 2 z).
+constexpr int fingertip_axis(int finger, int axis) { return 3 * finger + axis; }
+
+/// A task's exploration mask and residual limit (metres, per axis), from the paper's configurations.
+struct TaskPreset {
+  std::string_view name;
+  ExplorationMask exploration_mask;
+  double residual_limit_m;
+};
+
+// clang-format off
+/// Bread picking: x of all fingers, +-5 cm.
+inline constexpr TaskPreset k_bread_picking{"bread_picking",
+    {true, false, false, true, false, false, true, false, false, true, false, false}, 0.05};
+/// Card sliding: thumb x and y, +-1 cm.
+inline constexpr TaskPreset k_card_sliding{"card_sliding",
+    {false, false, false, false, false, false, false, false, false, true, true, false}, 0.01};
+/// Music box: index and thumb xyz, +-7 mm.
+inline constexpr TaskPreset k_music_box{"music_box",
+    {true, true, true, false, false, false, false, false, false, true, true, true}, 0.007};
+/// Paper sliding: x and z of all fingers, +-1.5 cm.
+inline constexpr TaskPreset k_paper_sliding{"paper_sliding",
+    {true, false, true, true, false, true, true, false, true, true, false, true}, 0.015};
+// clang-format on
+inline constexpr std::array<TaskPreset, 4> k_task_presets{k_bread_picking, k_card_sliding, k_music_box, k_paper_sliding};
+
+/// The mask as a 0/1 vector, to multiply residuals with.
+template <class Scalar>
+Eigen::Matrix<Scalar, k_fingertip_axes, 1> mask_vector(const ExplorationMask& mask) {
+  Eigen::Matrix<Scalar, k_fingertip_axes, 1> v;
+  for (int i = 0; i < k_fingertip_axes; ++i) v[i] = mask[static_cast<std::size_t>(i)] ? Scalar(1) : Scalar(0);
+  return v;
+}
+
+/// Ornstein-Uhlenbeck process, Euler-Maruyama: x <- x + theta (mu - x) dt + sigma sqrt(dt) N(0, 1).
+/// Its stationary variance is sigma^2 / (2 theta) (exactly sigma^2 / (2 theta - theta^2 dt) for the
+/// discrete recursion). Defaults are the reference's: theta 0.15, dt 0.01, mu 0.
+template <class Scalar, int Dim = k_fingertip_axes>
+class OuNoise {
+ public:
+  using VectorType = Eigen::Matrix<Scalar, Dim, 1>;
+
+  OuNoise() : OuNoise(Scalar(0.1)) {}
+  explicit OuNoise(Scalar sigma, Scalar theta = Scalar(0.15), Scalar dt = Scalar(0.01), Eigen::Index dim = Dim)
+      : sigma_(sigma), theta_(theta), dt_(dt), mu_(VectorType::Zero(dim)), x_(VectorType::Zero(dim)) {}
+
+  /// Back to x0 = mu (the reference resets at every episode start).
+  void reset() { x_ = mu_; }
+  /// Sets the previous value, so the next step starts from x.
+  template <class Derived>
+  void set_previous(const Eigen::MatrixBase<Derived>& x) {
+    x_ = x;
+  }
+  /// One step of the process; returns the new value.
+  const VectorType& step(Rng& rng) {
+    const Scalar diffusion = sigma_ * std::sqrt(dt_);
+    for (Eigen::Index i = 0; i < x_.size(); ++i)
+      x_[i] += theta_ * (mu_[i] - x_[i]) * dt_ + diffusion * static_cast<Scalar>(rng.normal());
+    return x_;
+  }
+
+  [[nodiscard]] const VectorType& value() const { return x_; }
+  [[nodiscard]] Scalar sigma() const { return sigma_; }
+  [[nodiscard]] Scalar theta() const { return theta_; }
+  [[nodiscard]] Scalar dt() const { return dt_; }
+
+  void save(CheckpointWriter& w, const std::string& name) const { w.matrix(name + ".x", x_); }
+  void load(CheckpointReader& r, const std::string& name) {
+    VectorType x;
+    r.matrix(name + ".x", x, x_.size(), 1);
+    x_ = x;
+  }
+
+ private:
+  Scalar sigma_;
+  Scalar theta_;
+  Scalar dt_;
+  VectorType mu_;
+  VectorType x_;
+};
+
+/// HuDOR's ScheduledOUNoise, in residual metres (sigma = residual_limit):
+///  - global step < num_expl_steps: the residual is the OU value halved (the reference scales the
+///    process from [-2L, 2L] to [-L, L]);
+///  - afterwards, every k-th episode step, the process is re-anchored to the policy's residual and
+///    stepped once, k = int((step - E) / E) + 2 (E = num_expl_steps, or 1000 if E < 1000); other
+///    steps use the policy's residual unchanged.
+/// The reference code also resets an undefined `arm_ou_noise`; this implements the intent (one
+/// 12-D process over the fingertip axes).
+template <class Scalar>
+class ScheduledOuNoise {
+ public:
+  using VectorType = Eigen::Matrix<Scalar, k_fingertip_axes, 1>;
+
+  ScheduledOuNoise() = default;
+  ScheduledOuNoise(double residual_limit_m, std::int64_t num_expl_steps, double theta = 0.15, double dt = 0.01)
+      : num_expl_steps_(num_expl_steps), noise_(static_cast<Scalar>(residual_limit_m), static_cast<Scalar>(theta),
+                                                static_cast<Scalar>(dt)) {}
+
+  /// The re-anchoring period k at a global step past exploration.
+  [[nodiscard]] std::int64_t period(std::int64_t global_step) const {
+    const std::int64_t denom = num_expl_steps_ < 1000 ? 1000 : num_expl_steps_;
+    return (global_step - num_expl_steps_) / denom + 2;
+  }
+
+  /// The explored residual (metres) given the policy's residual (metres). Call at every step;
+  /// episode_step 0 resets the process.
+  template <class Derived>
+  VectorType explore(const Eigen::MatrixBase<Derived>& policy_residual, std::int64_t global_step,
+                     std::int64_t episode_step, Rng& rng) {
+    if (episode_step == 0) noise_.reset();
+    if (global_step < num_expl_steps_) return noise_.step(rng) * Scalar(0.5);
+    if (episode_step % period(global_step) == 0) {
+      noise_.set_previous(policy_residual);
+      return noise_.step(rng);
+    }
+    return policy_residual;
+  }
+
+  [[nodiscard]] const OuNoise<Scalar>& process() const { return noise_; }
+  void save(CheckpointWriter& w, const std::string& name) const { noise_.save(w, name); }
+  void load(CheckpointReader& r, const std::string& name) { noise_.load(r, name); }
+
+ private:
+  std::int64_t num_expl_steps_ = 5000;
+  OuNoise<Scalar> noise_;
+};
+
+}  // namespace hudor::policy

@@ -1,0 +1,432 @@
+// DrqV2 end to end: it learns a small control problem, resumes bit for bit from a checkpoint,
+// refuses bad checkpoints, and the residual policy stays within its bounds.
+
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <string>
+
+#include <unistd.h>
+
+#include "hudor/policy/policy.hpp"
+#include "hudor_test_support.hpp"
+
+using namespace hudor::policy;
+
+namespace {
+
+// A 2-D point mass that must reach a goal: obs [position, goal], action a velocity command in
+// [-1, 1]^2 moving it by 0.1 a per step, reward minus the distance to the goal after the move.
+// Start and goal are uniform in [-1, 1]^2, drawn from the episode's own seed.
+struct PointMass {
+  static constexpr int k_episode_steps = 25;
+  Eigen::Vector2f position = Eigen::Vector2f::Zero();
+  Eigen::Vector2f goal = Eigen::Vector2f::Zero();
+  int t = 0;
+
+  Eigen::Vector4f reset(std::uint64_t episode) {
+    Rng rng(1000003 * episode + 17);
+    position = Eigen::Vector2f(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)));
+    goal = Eigen::Vector2f(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)));
+    t = 0;
+    return obs();
+  }
+  [[nodiscard]] Eigen::Vector4f obs() const { return {position.x(), position.y(), goal.x(), goal.y()}; }
+  // Returns the reward; done after k_episode_steps.
+  float step(const Eigen::Vector2f& action) {
+    position += 0.1f * action.cwiseMax(-1.0f).cwiseMin(1.0f);
+    ++t;
+    return -(position - goal).norm();
+  }
+  [[nodiscard]] bool done() const { return t >= k_episode_steps; }
+};
+
+DrqV2Config point_mass_config() {
+  DrqV2Config c;
+  c.obs_dim = 4;
+  c.action_dim = 2;
+  c.hidden = {64, 64};
+  c.batch_size = 64;
+  c.actor_lr = 1e-3;
+  c.critic_lr = 1e-3;
+  c.gamma = 0.9;
+  c.nstep = 3;
+  c.tau = 0.01;
+  c.stddev_schedule = "linear(0.5, 0.1, 5000)";
+  c.stddev_clip = 0.3;
+  c.num_expl_steps = 1000;
+  c.num_seed_steps = 1000;
+  c.obs_stats_steps = 1000;
+  c.replay_capacity = 20000;
+  c.update_every_steps = 1;
+  c.actor_update_every_steps = 2;
+  c.target_update_every_steps = 1;
+  c.seed = 42;
+  return c;
+}
+
+// Trains for `steps` environment steps, episodes numbered from 0.
+void train(DrqV2<float>& agent, PointMass& env, std::uint64_t& episode, Eigen::Vector4f& obs, std::int64_t steps) {
+  for (std::int64_t i = 0; i < steps; ++i) {
+    const Eigen::Vector2f action = agent.act(obs, false);
+    const float reward = env.step(action);
+    const Eigen::Vector4f next = env.obs();
+    agent.observe(obs, action, reward, next, false, env.done());
+    obs = env.done() ? env.reset(++episode) : next;
+  }
+}
+
+// Mean return of a policy over 50 held-out episodes.
+template <class Policy>
+double mean_return(Policy&& policy) {
+  PointMass env;
+  double total = 0.0;
+  for (std::uint64_t e = 0; e < 50; ++e) {
+    Eigen::Vector4f obs = env.reset(900000 + e);
+    while (!env.done()) {
+      const Eigen::Vector2f action = policy(obs);
+      total += env.step(action);
+      obs = env.obs();
+    }
+  }
+  return total / 50.0;
+}
+
+std::filesystem::path temp_path(const std::string& name) {
+  const auto dir = hudor::test::binary_dir() / "policy_test_tmp";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+void check_identical(const DrqV2<float>& a, const DrqV2<float>& b) {
+  CHECK(a.step() == b.step());
+  CHECK(a.critic_updates() == b.critic_updates());
+  CHECK(a.actor_updates() == b.actor_updates());
+  CHECK(a.actor().params() == b.actor().params());
+  CHECK(a.critic1().params() == b.critic1().params());
+  CHECK(a.critic2().params() == b.critic2().params());
+  CHECK(a.target_critic1().params() == b.target_critic1().params());
+  CHECK(a.target_critic2().params() == b.target_critic2().params());
+  CHECK(a.actor_optimizer().m == b.actor_optimizer().m);
+  CHECK(a.actor_optimizer().v == b.actor_optimizer().v);
+  CHECK(a.critic1_optimizer().v == b.critic1_optimizer().v);
+  CHECK(a.critic2_optimizer().m == b.critic2_optimizer().m);
+  CHECK(a.act_rng() == b.act_rng());
+  CHECK(a.update_rng() == b.update_rng());
+  CHECK(a.obs_stats().mean() == b.obs_stats().mean());
+  CHECK(a.replay().size() == b.replay().size());
+  for (Eigen::Index t = 0; t < a.replay().size(); ++t) {
+    CHECK(a.replay().obs(t) == b.replay().obs(t));
+    CHECK(a.replay().reward(t) == b.replay().reward(t));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("DrQ-v2 learns to reach the goal and a random policy does not", "[policy][drqv2][learning]") {
+  // Optimal play returns about -6 (straight to the goal at 0.1 per step), standing still or a
+  // random policy about -26. The agent must reach a mean return above -10 within 12000 steps.
+  const double random_return = mean_return([rng = Rng(5)](const Eigen::Vector4f&) mutable {
+    return Eigen::Vector2f(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)));
+  });
+  CHECK(random_return < -20.0);
+
+  DrqV2<float> agent(point_mass_config());
+  PointMass env;
+  std::uint64_t episode = 0;
+  Eigen::Vector4f obs = env.reset(episode);
+  const auto start = std::chrono::steady_clock::now();
+  train(agent, env, episode, obs, 12000);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double learned_return = mean_return([&](const Eigen::Vector4f& o) { return Eigen::Vector2f(agent.act(o, true)); });
+  std::cout << "point mass: random policy " << random_return << ", DrQ-v2 after 12000 steps " << learned_return << " ("
+            << agent.critic_updates() << " critic updates, " << seconds << " s)\n";
+  CHECK(learned_return > -10.0);
+}
+
+TEST_CASE("a run resumed from a checkpoint continues bit for bit like an uninterrupted one", "[policy][drqv2][checkpoint]") {
+  DrqV2Config config = point_mass_config();
+  config.num_expl_steps = 100;
+  config.num_seed_steps = 100;
+  config.obs_stats_steps = 100;
+  config.actor_update_every_steps = 4;
+  config.target_update_every_steps = 4;
+  const std::int64_t n = 310;  // mid-episode and between actor updates
+
+  DrqV2<float> a(config);
+  PointMass env_a;
+  std::uint64_t episode_a = 0;
+  Eigen::Vector4f obs_a = env_a.reset(0);
+  train(a, env_a, episode_a, obs_a, 2 * n);
+
+  const auto path = temp_path("resume.ckpt");
+  PointMass env_b;  // the environment's state is the application's to restore; it is kept here
+  std::uint64_t episode_b = 0;
+  Eigen::Vector4f obs_b = env_b.reset(0);
+  {
+    DrqV2<float> b(config);
+    train(b, env_b, episode_b, obs_b, n);
+    b.save_checkpoint(path);
+  }
+  DrqV2<float> resumed(config);
+  resumed.load_checkpoint(path);
+  train(resumed, env_b, episode_b, obs_b, n);
+  check_identical(a, resumed);
+  REQUIRE(a.actor_updates() > 0);
+}
+
+TEST_CASE("a residual policy resumed mid-episode continues bit for bit", "[policy][residual][checkpoint]") {
+  ResidualPolicyConfig config = ResidualPolicyConfig::for_task(k_music_box);
+  config.learner.num_expl_steps = 40;
+  config.learner.num_seed_steps = 40;
+  config.learner.obs_stats_steps = 40;
+  config.learner.batch_size = 16;
+  config.max_episode_steps = 30;
+  // A synthetic episode: the replayed targets drift, the object follows the residual's sum.
+  const auto run = [](ResidualPolicy<float>& p, int from, int to, ResidualObservation<float>& o, std::vector<double>& rewards) {
+    for (int s = from; s < to; ++s) {
+      if (s % 30 == 0) p.begin_episode();
+      o.replayed_fingertips.setConstant(0.001f * static_cast<float>(s % 30));
+      o.fingertip_change.setConstant(0.001f);
+      p.act(o);
+      rewards.push_back(-std::abs(static_cast<double>(p.residual().sum()) - 0.003));
+      o.object_motion[0] = p.residual().sum();
+      if (s % 30 == 29) {
+        p.end_episode(rewards, o);
+        rewards.clear();
+      }
+    }
+  };
+  ResidualPolicy<float> a(config);
+  ResidualObservation<float> oa;
+  std::vector<double> ra;
+  run(a, 0, 200, oa, ra);
+
+  const auto path = temp_path("residual.ckpt");
+  ResidualObservation<float> ob;
+  std::vector<double> rb;
+  {
+    ResidualPolicy<float> b(config);
+    run(b, 0, 115, ob, rb);
+    b.save_checkpoint(path);
+  }
+  ResidualPolicy<float> resumed(config);
+  resumed.load_checkpoint(path);
+  run(resumed, 115, 200, ob, rb);
+  check_identical(a.learner(), resumed.learner());
+  CHECK(a.residual() == resumed.residual());
+  REQUIRE(a.learner().critic_updates() > 0);
+}
+
+TEST_CASE("corrupt, truncated and wrong-version checkpoints are refused naming file and field", "[policy][checkpoint]") {
+  DrqV2Config config = point_mass_config();
+  config.num_seed_steps = 50;
+  config.num_expl_steps = 50;
+  DrqV2<float> agent(config);
+  PointMass env;
+  std::uint64_t episode = 0;
+  Eigen::Vector4f obs = env.reset(0);
+  train(agent, env, episode, obs, 80);
+  const auto good = temp_path("good.ckpt");
+  agent.save_checkpoint(good);
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const auto write = [](const std::filesystem::path& p, const std::string& data) {
+    std::ofstream(p, std::ios::binary) << data;
+  };
+  const auto refused = [&](const std::filesystem::path& p, const std::string& field) {
+    DrqV2<float> fresh(config);
+    const auto before = fresh.actor().params();
+    try {
+      fresh.load_checkpoint(p);
+      FAIL("checkpoint " << p << " was accepted");
+    } catch (const PolicyError& e) {
+      const std::string what = e.what();
+      INFO(what);
+      CHECK(what.find(p.string()) != std::string::npos);
+      CHECK(what.find("'" + field + "'") != std::string::npos);
+    }
+    CHECK(fresh.actor().params() == before);  // a refused load changes nothing
+    CHECK(fresh.step() == 0);
+  };
+
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] = static_cast<char>(flipped[bytes.size() / 2] ^ 0x40);
+  write(temp_path("flipped.ckpt"), flipped);
+  refused(temp_path("flipped.ckpt"), "checksum");
+
+  write(temp_path("truncated.ckpt"), bytes.substr(0, bytes.size() - 100));
+  refused(temp_path("truncated.ckpt"), "payload");
+
+  write(temp_path("header.ckpt"), bytes.substr(0, 10));
+  refused(temp_path("header.ckpt"), "header");
+
+  std::string version = bytes;
+  version[8] = 9;
+  write(temp_path("version.ckpt"), version);
+  refused(temp_path("version.ckpt"), "version");
+
+  std::string magic = bytes;
+  magic[0] = 'X';
+  write(temp_path("magic.ckpt"), magic);
+  refused(temp_path("magic.ckpt"), "magic");
+
+  refused(temp_path("does_not_exist.ckpt"), "file");
+
+  // A checkpoint of a differently shaped learner: the field that differs is named.
+  DrqV2Config other = config;
+  other.hidden = {32, 64};
+  DrqV2<float> wide(other);
+  try {
+    wide.load_checkpoint(good);
+    FAIL("a 64-wide checkpoint loaded into a 32-wide learner");
+  } catch (const PolicyError& e) {
+    CHECK(std::string(e.what()).find("'drqv2.hidden0'") != std::string::npos);
+  }
+
+  DrqV2<float> ok(config);
+  ok.load_checkpoint(good);
+  check_identical(agent, ok);
+}
+
+TEST_CASE("a failed save leaves the previous checkpoint intact", "[policy][checkpoint]") {
+  DrqV2<float> agent(point_mass_config());
+  const auto path = temp_path("intact.ckpt");
+  agent.save_checkpoint(path);
+  const auto size = std::filesystem::file_size(path);
+  // Block the temporary file's name with a directory, so the save fails before the rename.
+  const std::filesystem::path blocker = path.string() + ".tmp." + std::to_string(::getpid());
+  std::filesystem::create_directories(blocker);
+  PointMass env;
+  std::uint64_t episode = 0;
+  Eigen::Vector4f obs = env.reset(0);
+  train(agent, env, episode, obs, 30);
+  CHECK_THROWS_AS(agent.save_checkpoint(path), PolicyError);
+  std::filesystem::remove(blocker);
+  CHECK(std::filesystem::file_size(path) == size);
+  DrqV2<float> reloaded(point_mass_config());
+  reloaded.load_checkpoint(path);
+  CHECK(reloaded.step() == 0);
+}
+
+TEST_CASE("the residual stays within residual_limit and zero on unmasked axes", "[policy][residual]") {
+  for (const TaskPreset& task : k_task_presets) {
+    ResidualPolicyConfig config = ResidualPolicyConfig::for_task(task);
+    config.learner.num_expl_steps = 20;  // cover both exploration phases
+    config.learner.num_seed_steps = 20;
+    config.learner.obs_stats_steps = 20;
+    config.learner.batch_size = 8;
+    config.max_episode_steps = 10;
+    ResidualPolicy<float> policy(config);
+    Rng rng(99);
+    const auto limit = static_cast<float>(task.residual_limit_m);
+    for (int episode = 0; episode < 8; ++episode) {
+      policy.begin_episode();
+      std::vector<double> rewards;
+      ResidualObservation<float> o;
+      for (int s = 0; s < 10; ++s) {
+        for (int i = 0; i < 12; ++i) {
+          o.replayed_fingertips[i] = static_cast<float>(rng.normal());
+          o.fingertip_change[i] = static_cast<float>(100 * rng.normal());  // far outside the statistics
+        }
+        o.object_motion.setConstant(static_cast<float>(1e3 * rng.normal()));
+        for (const bool eval : {true, false}) {
+          const Eigen::Matrix<float, 12, 1> a = policy.act(o, eval);
+          for (int i = 0; i < 12; ++i) {
+            INFO(task.name << " axis " << i << " eval " << eval);
+            // The residual is bounded exactly; a = a_r + residual adds one rounding of a_r.
+            CHECK(a[i] == o.replayed_fingertips[i] + policy.residual()[i]);
+            if (task.exploration_mask[static_cast<std::size_t>(i)])
+              CHECK(std::abs(policy.residual()[i]) <= limit);
+            else
+              CHECK(policy.residual()[i] == 0.0f);
+          }
+        }
+        rewards.push_back(-1.0);
+      }
+      policy.end_episode(rewards, o);
+    }
+    CHECK(policy.learner().critic_updates() > 0);
+  }
+}
+
+TEST_CASE("evaluation returns a_r + mask * residual_limit * pi(obs)", "[policy][residual]") {
+  ResidualPolicy<float> policy(ResidualPolicyConfig::for_task(k_paper_sliding));
+  ResidualObservation<float> o;
+  o.replayed_fingertips.setConstant(0.3f);
+  o.object_centroid << 0.5f, 0.4f;
+  const Eigen::Matrix<float, 12, 1> a = policy.act(o, true);
+  const Eigen::Matrix<float, 12, 1> pi = policy.learner().policy_mean(o.vector());
+  const Eigen::Matrix<float, 12, 1> expected =
+      o.replayed_fingertips + (mask_vector<float>(k_paper_sliding.exploration_mask).array() * 0.015f * pi.array()).matrix();
+  CHECK((a - expected).cwiseAbs().maxCoeff() == 0.0f);
+  CHECK(policy.episode_step() == 0);  // evaluation records nothing
+}
+
+TEST_CASE("a non-finite actor output becomes a zero residual and is counted", "[policy][residual]") {
+  ResidualPolicy<float> policy(ResidualPolicyConfig::for_task(k_bread_picking));
+  ResidualObservation<float> o;
+  o.object_motion[2] = std::numeric_limits<float>::quiet_NaN();
+  const Eigen::Matrix<float, 12, 1> a = policy.act(o, true);
+  CHECK(a.allFinite());
+  CHECK(a == o.replayed_fingertips);
+  CHECK(policy.nonfinite_residuals() == 4);  // the four masked axes
+}
+
+TEST_CASE("end_episode refuses a reward count that does not match the steps", "[policy][residual]") {
+  ResidualPolicy<float> policy(ResidualPolicyConfig::for_task(k_card_sliding));
+  ResidualObservation<float> o;
+  policy.begin_episode();
+  policy.act(o);
+  policy.act(o);
+  CHECK_THROWS_AS(policy.end_episode(std::vector<double>{1.0}, o), PolicyError);
+}
+
+TEST_CASE("invalid configurations are rejected naming the field", "[policy][drqv2]") {
+  const auto message = [](DrqV2Config c) {
+    try {
+      DrqV2<float> learner(c);
+    } catch (const PolicyError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  DrqV2Config c;
+  c.nstep = 0;
+  CHECK(message(c).find("nstep") != std::string::npos);
+  c = DrqV2Config{};
+  c.stddev_schedule = "linear(1,2)";
+  CHECK(message(c).find("linear(1,2)") != std::string::npos);
+  c = DrqV2Config{};
+  c.action_mask = {1, 0};
+  CHECK(message(c).find("action_mask") != std::string::npos);
+  c = DrqV2Config{};
+  c.tau = 0;
+  CHECK(message(c).find("tau") != std::string::npos);
+}
+
+TEST_CASE("the default configuration is the HuDOR reference's", "[policy][drqv2]") {
+  const DrqV2Config c;
+  CHECK(c.hidden == std::vector<Eigen::Index>{64, 64});
+  CHECK(c.actor_lr == 1e-4);
+  CHECK(c.critic_lr == 1e-4);
+  CHECK(c.batch_size == 64);
+  CHECK(c.gamma == 0.99);
+  CHECK(c.nstep == 3);
+  CHECK(c.tau == 0.01);
+  CHECK(c.stddev_schedule == "0.1");
+  CHECK(c.stddev_clip == 0.1);
+  CHECK(c.replay_capacity == 150000);
+  CHECK(c.num_expl_steps == 5000);
+  CHECK(c.update_every_steps == 1);
+  CHECK(c.actor_update_every_steps == 4);
+  CHECK(c.target_update_every_steps == 4);
+}

@@ -1,0 +1,144 @@
+// The hot paths allocate nothing after construction: Mlp forward / backward, DrqV2::act(),
+// DrqV2::observe() with its updates, DrqV2::update() and ResidualPolicy::act().
+// Two independent detectors: a replaced global operator new that counts calls, and Eigen's
+// EIGEN_RUNTIME_NO_MALLOC check (its malloc goes through std::malloc, not operator new), routed
+// to a counter by defining eigen_assert before Eigen is included (active in Release as well).
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_news{0};
+int* volatile g_escape = nullptr;
+std::atomic<long> g_eigen_failures{0};
+}  // namespace
+
+#define EIGEN_RUNTIME_NO_MALLOC
+#define eigen_assert(x)                                                     \
+  do {                                                                      \
+    if (!(x)) g_eigen_failures.fetch_add(1, std::memory_order_relaxed);     \
+  } while (false)
+
+#include <catch2/catch.hpp>
+
+#include "hudor/policy/policy.hpp"
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  g_news.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+using namespace hudor::policy;
+
+namespace {
+
+// Counts both kinds of allocation while f runs.
+template <class F>
+std::pair<long, long> allocations_during(F&& f) {
+  const long news = g_news.load();
+  const long eigen = g_eigen_failures.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  f();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return {g_news.load() - news, g_eigen_failures.load() - eigen};
+}
+
+DrqV2Config config(Eigen::Index hidden, Eigen::Index batch) {
+  DrqV2Config c;
+  c.hidden = {hidden, hidden};
+  c.batch_size = batch;
+  c.replay_capacity = 2000;
+  c.num_expl_steps = 100;
+  c.num_seed_steps = 100;
+  c.obs_stats_steps = 100;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("the detectors see an allocation", "[policy][allocation]") {
+  const auto [news, eigen] = allocations_during([] {
+    Eigen::VectorXf v(1000);
+    v.setZero();
+    g_escape = new int(3);  // through a volatile, so the pair cannot be elided
+    delete g_escape;
+  });
+  CHECK(news == 1);
+  CHECK(eigen >= 1);
+}
+
+TEST_CASE("Mlp forward and backward allocate nothing", "[policy][allocation]") {
+  for (const bool layer_norm : {false, true}) {
+    Rng rng(1);
+    nn::Mlp<float> net({29, 12, {64, 64}, layer_norm, true}, 64, rng);
+    const nn::Matrix<float> x = nn::Matrix<float>::Random(29, 64);
+    const nn::Matrix<float> dy = nn::Matrix<float>::Random(12, 64);
+    const auto [news, eigen] = allocations_during([&] {
+      net.forward(x);
+      net.backward(dy, true, true);
+      net.forward(x.leftCols(1));
+    });
+    CHECK(news == 0);
+    CHECK(eigen == 0);
+  }
+}
+
+// Beyond HuDOR's sizes Eigen's GEMM packs panels larger than EIGEN_STACK_ALLOCATION_LIMIT
+// (128 KiB) and mallocs them per product (measured: hidden 256 / batch 256); see docs/perf/policy.md.
+TEST_CASE("DrqV2 act, observe and update allocate nothing at HuDOR's sizes", "[policy][allocation]") {
+  DrqV2<float> learner(config(64, 64));
+  Rng rng(2);
+  Eigen::Matrix<float, 17, 1> obs;
+  Eigen::Matrix<float, 17, 1> next;
+  Eigen::Matrix<float, 12, 1> action;
+  const auto one_step = [&](int t) {
+    for (int i = 0; i < 17; ++i) obs[i] = static_cast<float>(rng.normal());
+    for (int i = 0; i < 17; ++i) next[i] = static_cast<float>(rng.normal());
+    action = learner.act(obs, false);
+    learner.observe(obs, action, -1.0, next, false, t % 50 == 49);
+  };
+  for (int t = 0; t < 120; ++t) one_step(t);  // past the seed steps: updates run
+  REQUIRE(learner.critic_updates() > 0);
+  const auto [news, eigen] = allocations_during([&] {
+    for (int t = 120; t < 140; ++t) one_step(t);
+    learner.update();
+    learner.act(obs, true);
+  });
+  CHECK(news == 0);
+  CHECK(eigen == 0);
+}
+
+TEST_CASE("DrqV2 act allocates nothing at hidden 1024", "[policy][allocation]") {
+  DrqV2<float> learner(config(1024, 8));
+  const Eigen::Matrix<float, 17, 1> obs = Eigen::Matrix<float, 17, 1>::Constant(0.2f);
+  const auto [news, eigen] = allocations_during([&] {
+    learner.act(obs, false);
+    learner.act(obs, true);
+  });
+  CHECK(news == 0);
+  CHECK(eigen == 0);
+}
+
+TEST_CASE("ResidualPolicy act allocates nothing", "[policy][allocation]") {
+  ResidualPolicyConfig c = ResidualPolicyConfig::for_task(k_music_box);
+  c.learner.replay_capacity = 1000;
+  ResidualPolicy<float> policy(c);
+  ResidualObservation<float> o;
+  policy.begin_episode();
+  const auto [news, eigen] = allocations_during([&] {
+    for (int s = 0; s < 50; ++s) {
+      o.replayed_fingertips.setConstant(0.01f * static_cast<float>(s));
+      policy.act(o);
+      policy.act(o, true);
+    }
+  });
+  CHECK(news == 0);
+  CHECK(eigen == 0);
+}
