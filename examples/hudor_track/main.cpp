@@ -1,7 +1,8 @@
 // hudor-track: object point tracks from a video, for the object-oriented reward (hudor-reward).
 //
 //   hudor-track --video FILE (--mask PNG | --hsv H,S,V:H,S,V) [--grid G | --points N] [--rate HZ]
-//               [--tracker rigid|lk] [--motion similarity|homography] [--overlay FILE.mp4] [--contact-sheet FILE.png] --out tracks.npy
+//               [--tracker rigid|lk] [--motion similarity|homography] [--overlay FILE.mp4]
+//               [--contact-sheet FILE.png] --out tracks.npy
 //
 // Writes tracks.npy (float32, (T, N, 2), pixels) and tracks.vis.npy (bool, (T, N)).
 
@@ -14,6 +15,9 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+
+#include <opencv2/core/utils/logger.hpp>
 
 #include <hudor/tracking/lucas_kanade.hpp>
 #include <hudor/tracking/mask.hpp>
@@ -29,7 +33,8 @@ using hudor::tracking::TrackingError;
 
 constexpr std::string_view k_usage =
     "usage: hudor-track --video FILE (--mask PNG | --hsv H,S,V:H,S,V) [--grid G | --points N] [--rate HZ]\n"
-    "                   [--tracker rigid|lk] [--motion similarity|homography] [--overlay FILE.mp4] [--contact-sheet FILE.png] --out tracks.npy\n"
+    "                   [--tracker rigid|lk] [--motion similarity|homography] [--overlay FILE.mp4]\n"
+    "                   [--contact-sheet FILE.png] --out tracks.npy\n"
     "  --hsv      object colour range in OpenCV's HSV (H 0-180, S and V 0-255); largest component kept\n"
     "  --grid G   the reference's G x G lattice kept inside the mask (default 100)\n"
     "  --points N exactly N points by farthest-point sampling of the mask\n"
@@ -77,7 +82,13 @@ Arguments parse(int argc, char** argv) {
     if (flag == "--video") a.video = value;
     else if (flag == "--out") a.out = value;
     else if (flag == "--mask") a.mask = std::filesystem::path(value);
-    else if (flag == "--hsv") a.hsv = hudor::tracking::parse_hsv_range(value);
+    else if (flag == "--hsv") {
+      try {
+        a.hsv = hudor::tracking::parse_hsv_range(value);
+      } catch (const TrackingError& e) {
+        throw TrackingError(std::string("--hsv: ") + e.what());
+      }
+    }
     else if (flag == "--grid") a.grid = parse_positive_int(flag, value);
     else if (flag == "--points") a.points = parse_positive_int(flag, value);
     else if (flag == "--rate") a.rate_hz = parse_positive_double(flag, value);
@@ -99,6 +110,14 @@ Arguments parse(int argc, char** argv) {
   if (a.out.extension() != ".npy") throw TrackingError("--out '" + a.out.string() + "' must end in .npy");
   if (a.mask.has_value() == a.hsv.has_value()) throw TrackingError("give exactly one of --mask and --hsv");
   if (a.grid && a.points) throw TrackingError("give at most one of --grid and --points");
+  // Outputs are checked before the tracking, not after it.
+  for (const auto& [flag, path] : {std::pair{"--out", std::optional(a.out)}, std::pair{"--overlay", a.overlay},
+                                   std::pair{"--contact-sheet", a.contact_sheet}}) {
+    if (!path) continue;
+    const auto parent = std::filesystem::absolute(*path).parent_path();
+    if (!std::filesystem::is_directory(parent))
+      throw TrackingError(std::string(flag) + " '" + path->string() + "': directory '" + parent.string() + "' does not exist");
+  }
   return a;
 }
 
@@ -138,6 +157,9 @@ int run(const Arguments& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Our own one-line errors say what went wrong; OpenCV's and FFmpeg's logs would bury them.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
   try {
     return run(parse(argc, argv));
   } catch (const hudor::Error& e) {

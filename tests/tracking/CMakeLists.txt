@@ -6,3 +6,10 @@ endif()
 hudor_add_test(hudor_test_tracking
   SOURCES test_trackers.cpp test_masks.cpp test_real_videos.cpp
   LIBS hudor::vision)
+
+# The CLI is run as a user runs it; it exists only when the examples are built.
+if(HUDOR_BUILD_EXAMPLES)
+  hudor_add_test(hudor_test_track_cli SOURCES test_track_cli.cpp
+    LIBS hudor::vision DEFINITIONS HUDOR_TRACK_CLI="$<TARGET_FILE:hudor-track>")
+  add_dependencies(hudor_test_track_cli hudor-track)
+endif()

@@ -48,7 +48,8 @@ inline Eigen::Matrix2Xf grid_query_points(const cv::Mat& mask, int grid_size) {
     }
   }
   if (count == 0)
-    throw TrackingError("grid_query_points: no point of the " + std::to_string(grid_size) + "^2 lattice lies on the mask");
+    throw TrackingError("grid_query_points: no point of the " + std::to_string(grid_size) + "^2 lattice lies on the mask (" +
+                        std::to_string(cv::countNonZero(mask)) + " px set): use a finer grid or sample N points");
   return points.leftCols(count);
 }
 

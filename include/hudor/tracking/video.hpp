@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <span>
 #include <string>
 #include <vector>
@@ -15,6 +16,16 @@
 #include <hudor/tracking/error.hpp>
 
 namespace hudor::tracking {
+
+namespace internal {
+
+inline std::string format_hz(double hz) {
+  std::ostringstream out;
+  out << hz << " Hz";
+  return out.str();
+}
+
+}  // namespace internal
 
 /// Frames (8-bit BGR) with their timestamps (seconds from the first frame).
 struct VideoFrames {
@@ -28,7 +39,7 @@ struct VideoFrames {
 /// or after timestamps_s[0] + k / rate_hz, each frame at most once. Timestamps must increase.
 inline std::vector<int> subsample_on_timestamps(std::span<const double> timestamps_s, double rate_hz) {
   if (!(rate_hz > 0) || !std::isfinite(rate_hz))
-    throw TrackingError("rate " + std::to_string(rate_hz) + " Hz must be positive");
+    throw TrackingError("rate " + internal::format_hz(rate_hz) + " must be positive");
   std::vector<int> kept;
   if (timestamps_s.empty()) return kept;
   const double period_s = 1.0 / rate_hz;
@@ -78,8 +89,8 @@ inline VideoFrames read_video(const std::filesystem::path& path, double rate_hz 
                            : container_fps;
   if (rate_hz == 0) return all;
   if (rate_hz > all.native_rate_hz * (1 + 1e-3))
-    throw TrackingError("rate " + std::to_string(rate_hz) + " Hz exceeds the " + std::to_string(all.native_rate_hz) +
-                        " Hz of video file '" + path.string() + "'");
+    throw TrackingError("rate " + internal::format_hz(rate_hz) + " exceeds the " + internal::format_hz(all.native_rate_hz) +
+                        " of video file '" + path.string() + "'");
   VideoFrames kept;
   kept.native_rate_hz = all.native_rate_hz;
   for (const int i : subsample_on_timestamps(all.timestamps_s, rate_hz)) {

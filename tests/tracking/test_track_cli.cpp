@@ -1,0 +1,114 @@
+// hudor-track run as a user runs it: a real video in, tracks and pictures out; bad arguments and
+// bad files give a non-zero exit and one line naming the argument or file and its value.
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <hudor/tracking/tracks_io.hpp>
+
+#include "hudor_test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* const k_human = "data/real/card_sliding_human.mp4";
+
+fs::path scratch() {
+  const fs::path dir = fs::temp_directory_path() / "hudor_test_track_cli";
+  fs::create_directories(dir);
+  return dir;
+}
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs hudor-track with the arguments; its output goes through a file beside the scratch outputs.
+Outcome track(const std::string& arguments) {
+  const fs::path log = scratch() / "log.txt";
+  std::ostringstream command;
+  command << '"' << HUDOR_TRACK_CLI << "\" " << arguments << " > \"" << log.string() << "\" 2>&1";
+  const int status = std::system(command.str().c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+std::string quoted(const fs::path& path) {
+  std::ostringstream out;
+  out << '"' << path.string() << '"';
+  return out.str();
+}
+
+std::string human_video() { return quoted(hudor::test::shared_dir() / k_human); }
+
+void check_one_line_error(const Outcome& outcome, const std::string& names) {
+  INFO(outcome.output);
+  CHECK(outcome.exit_code != 0);
+  CHECK(outcome.output.find(names) != std::string::npos);
+  CHECK(std::count(outcome.output.begin(), outcome.output.end(), '\n') == 1);
+}
+
+}  // namespace
+
+TEST_CASE("hudor-track writes tracks, visibility and a contact sheet at 5 Hz", "[tracking][cli]") {
+  HUDOR_REQUIRE_SHARED(k_human);
+  const fs::path out = scratch() / "human.npy", sheet = scratch() / "human_sheet.png", overlay = scratch() / "human.mp4";
+  const Outcome outcome = track("--video " + human_video() + " --hsv 0,120,100:12,255,255 --rate 5 --points 64 --out " +
+                                quoted(out) + " --contact-sheet " + quoted(sheet) + " --overlay " + quoted(overlay));
+  INFO(outcome.output);
+  REQUIRE(outcome.exit_code == 0);
+  const hudor::tracking::PointTracksf tracks = hudor::tracking::read_tracks<float>(out);  // strict reader
+  CHECK(fs::exists(hudor::tracking::visibility_path(out)));
+  CHECK(tracks.num_frames() == 49);  // 98 frames at 10 Hz, one in two
+  CHECK(tracks.num_points() == 64);
+  CHECK(tracks.visible.row(0).all());
+  const cv::Mat picture = cv::imread(sheet.string());
+  CHECK_FALSE(picture.empty());
+  cv::VideoCapture video(overlay.string());
+  REQUIRE(video.isOpened());
+  int frames = 0;
+  for (cv::Mat f; video.read(f);) ++frames;
+  CHECK(frames == 49);
+  fs::remove_all(scratch());
+}
+
+TEST_CASE("hudor-track rejects bad arguments with one line naming them", "[tracking][cli]") {
+  check_one_line_error(track("--bogus 1"), "--bogus");
+  check_one_line_error(track("--video v.mp4 --out t.npy"), "--mask and --hsv");
+  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4 --out t.npy"), "--hsv");
+  check_one_line_error(track("--video v.mp4 --hsv 0,120,100:200,255,255 --out t.npy"), "H = 200");
+  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --grid 0 --out t.npy"), "--grid '0'");
+  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --rate fast --out t.npy"), "--rate 'fast'");
+  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --out t.txt"), "t.txt");
+  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --out /nonexistent_dir/t.npy"), "/nonexistent_dir");
+  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --grid 5 --points 5 --out t.npy"), "--grid and --points");
+  check_one_line_error(track("--video"), "--video");
+}
+
+TEST_CASE("hudor-track names a missing or unreadable video or mask file", "[tracking][cli]") {
+  const fs::path not_video = scratch() / "not_a_video.mp4";
+  std::ofstream(not_video) << "hello";
+  const std::string out = " --out " + quoted(scratch() / "t.npy");
+  check_one_line_error(track("--video /nonexistent/clip.mp4 --hsv 0,1,2:3,4,5" + out), "/nonexistent/clip.mp4");
+  check_one_line_error(track("--video " + quoted(not_video) + " --hsv 0,1,2:3,4,5" + out), "not_a_video.mp4");
+  if (fs::exists(hudor::test::shared_dir() / k_human)) {
+    check_one_line_error(track("--video " + human_video() + " --mask /nonexistent/mask.png" + out), "/nonexistent/mask.png");
+    check_one_line_error(track("--video " + human_video() + " --hsv 0,0,0:0,0,0" + out), "no pixel");
+    check_one_line_error(track("--video " + human_video() + " --hsv 0,120,100:12,255,255 --rate 30" + out), "30 Hz");
+  }
+  fs::remove_all(scratch());
+}
