@@ -238,7 +238,7 @@ TEST_CASE("an episode's reward allocates nothing given a workspace") {
   const auto object = random_object(100, 15);
   const auto human = object_motion(rigid_tracks(object, 30, [](int t) { return 0.01 * t; }, shift_of));
   const auto robot = rigid_tracks(object, 30, [](int) { return 0.0; }, [](int t) -> Eigen::Vector2d { return 0.5 * shift_of(t); });
-  hudor::reward::RewardWorkspace<double> workspace(30);
+  hudor::reward::RewardWorkspace<double> workspace(30, 100);
   Eigen::VectorXd rewards(30);
   RewardOptions options;
   options.rotation = true;

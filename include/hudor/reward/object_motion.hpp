@@ -58,27 +58,60 @@ struct MotionResult {
   [[nodiscard]] bool ok() const { return status == MotionStatus::ok; }
 };
 
+/// Frame 0 of the tracks in the form the per-frame sums want, reused across episodes: a 3 x 2N
+/// row-major matrix whose rows, dotted with a frame's interleaved coordinates (x0, y0, x1, y1, ...),
+/// give the sum of x, the sum of y and the sum of the cross products with frame 0 (relative to an
+/// origin near the object) over the points visible in frame 0 (columns of hidden points are 0).
+template <class Scalar>
+struct MotionWorkspace {
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic, Eigen::RowMajor> weights;
+  MotionWorkspace() = default;
+  explicit MotionWorkspace(int max_points) { reserve(max_points); }
+  /// Sizes the buffer for max_points points (object_motion then allocates nothing for N = max_points).
+  void reserve(int max_points) {
+    if (weights.cols() != 2 * static_cast<Eigen::Index>(max_points)) weights.resize(3, 2 * static_cast<Eigen::Index>(max_points));
+  }
+};
+
 /// Object motion of every frame into motion_out (3 x T, sized by the caller). Allocation-free and
-/// noexcept; tracks must be valid (tracking::validate_tracks). On failure returns the first frame
-/// with too few visible points; columns from that frame on are unspecified.
+/// noexcept once the workspace holds N points; tracks must be valid (tracking::validate_tracks).
+/// On failure returns the first frame with too few visible points; columns from that frame on are
+/// unspecified.
 template <class Scalar, class Derived>
 MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const MotionOptions& options,
-                           const Eigen::MatrixBase<Derived>& motion_out_) noexcept {
+                           MotionWorkspace<Scalar>& workspace, const Eigen::MatrixBase<Derived>& motion_out_) noexcept {
   auto& motion_out = const_cast<Eigen::MatrixBase<Derived>&>(motion_out_);
   const int frames = tracks.num_frames(), points = tracks.num_points();
   eigen_assert(motion_out.rows() == 3 && motion_out.cols() == frames);
   const int min_visible = std::max(1, options.min_visible_points);
-  const Scalar* first = tracks.positions.data();
+  workspace.reserve(points);
+  const Scalar* positions = tracks.positions.data();
   const bool* first_visible = tracks.visible.data();
 
-  // An origin near the object keeps sum(p_t x p_1) - K (c_t x c_1) free of cancellation.
+  // An origin near the object keeps the cross products free of cancellation.
   Scalar ox = 0, oy = 0;
   for (int n = 0; n < points; ++n) {
     if (first_visible[n]) {
-      ox = first[2 * n];
-      oy = first[2 * n + 1];
+      ox = positions[2 * n];
+      oy = positions[2 * n + 1];
       break;
     }
+  }
+  // Frame-0 sums over its visible points: the set every frame starts from.
+  auto& weights = workspace.weights;
+  Scalar count0 = 0, bx0 = 0, by0 = 0;
+  for (int n = 0; n < points; ++n) {
+    const Scalar v = static_cast<Scalar>(first_visible[n]);
+    const Scalar bx = positions[2 * n] - ox, by = positions[2 * n + 1] - oy;
+    weights(0, 2 * n) = v;
+    weights(0, 2 * n + 1) = 0;
+    weights(1, 2 * n) = 0;
+    weights(1, 2 * n + 1) = v;
+    weights(2, 2 * n) = v * by;  // (x, y) x (bx, by) = x by - y bx
+    weights(2, 2 * n + 1) = -v * bx;
+    count0 += v;
+    bx0 += v * bx;
+    by0 += v * by;
   }
   Scalar sx = 1, sy = 1, srot = 1;
   if (options.normalisation) {
@@ -88,35 +121,48 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
                                       options.normalisation->rotation_divisor));
   }
 
+  const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> frames_xy(
+      positions, 2 * static_cast<Eigen::Index>(points), frames);
   for (int t = 0; t < frames; ++t) {
-    const Scalar* current = first + 2 * static_cast<Eigen::Index>(t) * points;
-    const bool* current_visible = first_visible + static_cast<Eigen::Index>(t) * points;
-    // One pass: sums of both frames' positions and of their cross products over the common points;
-    // sum_n (a_n - c_a) x (b_n - c_b) = sum_n a_n x b_n - K c_a x c_b.
-    Scalar count = 0, ax = 0, ay = 0, bx = 0, by = 0, cross = 0;
+    // Sums over the points visible in frame 0 as three vectorised dot products, then the few
+    // points visible in frame 0 but hidden in frame t taken out again.
+    const auto xy = frames_xy.col(t);
+    Scalar ax = weights.row(0).dot(xy), ay = weights.row(1).dot(xy), cross = weights.row(2).dot(xy);
+    Scalar count = count0, bx = bx0, by = by0;
+    const bool* visible = first_visible + static_cast<Eigen::Index>(t) * points;
     for (int n = 0; n < points; ++n) {
-      const Scalar w = static_cast<Scalar>(current_visible[n] & first_visible[n]);
-      const Scalar x = current[2 * n] - ox, y = current[2 * n + 1] - oy;
-      const Scalar x1 = first[2 * n] - ox, y1 = first[2 * n + 1] - oy;
-      count += w;
-      ax += w * x;
-      ay += w * y;
-      bx += w * x1;
-      by += w * y1;
-      cross += w * (x * y1 - y * x1);
+      if (visible[n] || !first_visible[n]) continue;
+      const Scalar x = xy(2 * n), y = xy(2 * n + 1);
+      ax -= x;
+      ay -= y;
+      cross -= x * weights(2, 2 * n) + y * weights(2, 2 * n + 1);
+      bx -= positions[2 * n] - ox;
+      by -= positions[2 * n + 1] - oy;
+      count -= 1;
     }
-    const int visible = static_cast<int>(count);
-    if (visible < min_visible) return {MotionStatus::too_few_visible_points, t, visible};
+    const int visible_points = static_cast<int>(count);
+    if (visible_points < min_visible) return {MotionStatus::too_few_visible_points, t, visible_points};
     const Scalar inv = Scalar(1) / count;
-    ax *= inv;
-    ay *= inv;
+    // Centroids relative to the origin: c_t - o and c_0 - o.
+    const Scalar cx = ax * inv - ox, cy = ay * inv - oy;
     bx *= inv;
     by *= inv;
-    motion_out(0, t) = (ax - bx) * sx;
-    motion_out(1, t) = (ay - by) * sy;
-    motion_out(2, t) = (cross * inv - (ax * by - ay * bx)) * srot;
+    // sum (a - c_a) x (b - c_b) = sum (a - o) x b' - K (c_a - o) x c_b', with b' = b - o;
+    // sum (a - o) x b' = sum a x b' - o x sum b'.
+    const Scalar shifted_cross = cross - count * (ox * by - oy * bx);
+    motion_out(0, t) = (cx - bx) * sx;
+    motion_out(1, t) = (cy - by) * sy;
+    motion_out(2, t) = (shifted_cross * inv - (cx * by - cy * bx)) * srot;
   }
   return {};
+}
+
+/// As above with a workspace of its own (allocates; use the workspace overload in a loop).
+template <class Scalar, class Derived>
+MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const MotionOptions& options,
+                           const Eigen::MatrixBase<Derived>& motion_out) {
+  MotionWorkspace<Scalar> workspace(tracks.num_points());
+  return object_motion(tracks, options, workspace, motion_out);
 }
 
 /// Object motion of every frame; throws RewardError naming `what`, the frame and the count when a

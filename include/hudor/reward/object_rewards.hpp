@@ -112,12 +112,13 @@ template <class DerivedH, class DerivedR>
 template <class Scalar>
 struct RewardWorkspace {
   ObjectMotion<Scalar> robot_motion;
-  explicit RewardWorkspace(int max_frames = 0) : robot_motion(3, max_frames) {}
+  MotionWorkspace<Scalar> motion;
+  explicit RewardWorkspace(int max_frames = 0, int max_points = 0) : robot_motion(3, max_frames), motion(max_points) {}
 };
 
 /// The reward of one robot episode against the (precomputed) human motion: the robot's object
 /// motion from its tracks, then the per-frame rewards into rewards_out (sized reward_length(...)).
-/// Allocation-free when the workspace holds at least T_R frames; returns the motion status.
+/// Allocation-free when the workspace holds at least T_R frames and N points; returns the motion status.
 template <class Scalar, class DerivedH, class DerivedOut>
 MotionResult episode_rewards(const Eigen::MatrixBase<DerivedH>& human_motion,
                              const tracking::PointTracks<Scalar>& robot_tracks, const MotionOptions& motion_options,
@@ -125,7 +126,7 @@ MotionResult episode_rewards(const Eigen::MatrixBase<DerivedH>& human_motion,
                              const Eigen::MatrixBase<DerivedOut>& rewards_out) {
   if (workspace.robot_motion.cols() < robot_tracks.num_frames()) workspace.robot_motion.resize(3, robot_tracks.num_frames());
   auto robot_motion = workspace.robot_motion.leftCols(robot_tracks.num_frames());
-  const auto result = object_motion(robot_tracks, motion_options, robot_motion);
+  const auto result = object_motion(robot_tracks, motion_options, workspace.motion, robot_motion);
   if (result.ok()) object_rewards(human_motion, robot_motion, reward_options, rewards_out);
   return result;
 }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -31,7 +32,10 @@ struct SinkhornOptions {
   double epsilon = 0.01;       ///< entropic regularisation, in cost units
   int max_iterations = 100;    ///< full (v, u) updates at most
   double tolerance = 1e-9;     ///< stop when || P^T 1 - b ||_2 falls below this (0: run every iteration)
-  double absorb_threshold = 1e3;  ///< absorb u~, v~ into the potentials when one exceeds this
+  /// Absorb u~, v~ into the potentials when one exceeds this; 0 picks 1e100 for double and 1e6 for
+  /// float (entries of K~ that underflowed at the last absorption then stay below 1e-108, resp.
+  /// 1e-26, of the plan). POT's sinkhorn_stabilized uses 1e3, which rebuilds the kernel far more often.
+  double absorb_threshold = 0;
 };
 
 /// What sinkhorn did.
@@ -100,7 +104,7 @@ void log_update(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& target, const Eigen::M
 template <class Derived>
 bool all_positive_finite(const Eigen::MatrixBase<Derived>& x) {
   using Scalar = typename Derived::Scalar;
-  return (x.array() > std::numeric_limits<Scalar>::min()).all() && x.allFinite();
+  return ((x.array() > std::numeric_limits<Scalar>::min()) && (x.array() <= std::numeric_limits<Scalar>::max())).all();
 }
 
 }  // namespace internal
@@ -119,7 +123,9 @@ SinkhornResult sinkhorn(const Eigen::MatrixBase<DerivedA>& a, const Eigen::Matri
   eigen_assert(a.size() == n && b.size() == m && plan_out.rows() == n && plan_out.cols() == m);
   w.resize(n, m);
   const auto eps = static_cast<Scalar>(options.epsilon);
-  const auto tau = static_cast<Scalar>(options.absorb_threshold);
+  const Scalar tau = options.absorb_threshold > 0 ? static_cast<Scalar>(options.absorb_threshold)
+                     : std::is_same_v<Scalar, float>  ? Scalar(1e6)
+                                                      : Scalar(1e100);
   const auto a_s = a.template cast<Scalar>();
   const auto b_s = b.template cast<Scalar>();
 
@@ -200,9 +206,9 @@ void check_sinkhorn_inputs(const Eigen::MatrixBase<DerivedA>& a, const Eigen::Ma
                       ", expected at least 1");
   if (!(options.tolerance >= 0))
     throw RewardError("sinkhorn: field 'tolerance': " + std::to_string(options.tolerance) + ", expected >= 0");
-  if (!(options.absorb_threshold > 1))
+  if (!(options.absorb_threshold == 0 || options.absorb_threshold > 1))
     throw RewardError("sinkhorn: field 'absorb_threshold': " + std::to_string(options.absorb_threshold) +
-                      ", expected > 1");
+                      ", expected 0 (automatic) or > 1");
 }
 
 /// The transport plan (checked inputs, fresh workspace); throws RewardError on bad inputs.

@@ -1,0 +1,138 @@
+// Reward of one episode (T = 120 frames, N = 2,500 points) and Sinkhorn 100 x 100 with the cosine
+// cost on the inputs of sinkhorn_pot.py, which times POT on the same problem.
+//   hudor-bench-reward [--benchmark_format=json]
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "hudor/reward/object_rewards.hpp"
+#include "hudor/reward/ot_rewards.hpp"
+#include "hudor/reward/sinkhorn.hpp"
+
+namespace {
+
+constexpr int k_frames = 120, k_points = 2500;
+
+// An object of N points sliding and turning over T frames, 10% of the points hidden at random.
+template <class Scalar>
+hudor::tracking::PointTracks<Scalar> episode(double turn_rad, double speed_px, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0.0, 30.0);
+  std::bernoulli_distribution hidden(0.1);
+  hudor::tracking::PointTracks<Scalar> tracks(k_frames, k_points);
+  Eigen::Matrix2Xd object(2, k_points);
+  for (int n = 0; n < k_points; ++n) object.col(n) << normal(rng), normal(rng);
+  for (int t = 0; t < k_frames; ++t) {
+    const double a = turn_rad * t / k_frames, c = std::cos(a), s = std::sin(a);
+    for (int n = 0; n < k_points; ++n) {
+      const Eigen::Vector2d p = object.col(n);
+      tracks.point(t, n) << static_cast<Scalar>(240 + speed_px * t + c * p.x() - s * p.y()),
+          static_cast<Scalar>(240 - 0.5 * speed_px * t + s * p.x() + c * p.y());
+      tracks.visible(t, n) = !hidden(rng);
+    }
+  }
+  return tracks;
+}
+
+template <class Scalar>
+void BM_ObjectMotion(benchmark::State& state) {
+  const auto robot = episode<Scalar>(0.5, 1.0, 2);
+  hudor::reward::ObjectMotion<Scalar> motion(3, k_frames);
+  hudor::reward::MotionWorkspace<Scalar> workspace(k_points);
+  for (auto _ : state) {
+    hudor::reward::object_motion(robot, hudor::reward::MotionOptions{}, workspace, motion);
+    benchmark::DoNotOptimize(motion.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(k_frames) * k_points, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The reward of one rollout: the robot's object motion from its tracks, then r_t against the
+// precomputed human motion (the human video is fixed, its motion computed once).
+template <class Scalar>
+void BM_EpisodeReward(benchmark::State& state) {
+  const auto human = hudor::reward::object_motion(episode<Scalar>(0.6, 1.2, 1));
+  const auto robot = episode<Scalar>(0.5, 1.0, 2);
+  hudor::reward::RewardWorkspace<Scalar> workspace(k_frames, k_points);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> rewards(k_frames);
+  hudor::reward::RewardOptions options;
+  options.rotation = true;
+  for (auto _ : state) {
+    const auto result = hudor::reward::episode_rewards(human, robot, hudor::reward::MotionOptions{}, options,
+                                                       workspace, rewards);
+    benchmark::DoNotOptimize(result);
+    benchmark::DoNotOptimize(rewards.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+template <class Scalar>
+void BM_RewardFromMotion(benchmark::State& state) {
+  const auto human = hudor::reward::object_motion(episode<Scalar>(0.6, 1.2, 1));
+  const auto robot = hudor::reward::object_motion(episode<Scalar>(0.5, 1.0, 2));
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> rewards(k_frames);
+  hudor::reward::RewardOptions options;
+  options.rotation = true;
+  for (auto _ : state) {
+    hudor::reward::object_rewards(human, robot, options, rewards);
+    benchmark::DoNotOptimize(rewards.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+// The features sinkhorn_pot.py builds: x_i[k] = sin(1.3 i + 0.7 k) + 0.5 cos(0.37 i k),
+// y_j[k] = cos(0.9 j + 0.4 k) + 0.5 sin(0.23 j k + 1), 100 x 512 each (ResNet-18's width).
+Eigen::MatrixXd features(bool robot) {
+  Eigen::MatrixXd f(100, 512);
+  for (int i = 0; i < 100; ++i)
+    for (int k = 0; k < 512; ++k)
+      f(i, k) = robot ? std::sin(1.3 * i + 0.7 * k) + 0.5 * std::cos(0.37 * i * k)
+                      : std::cos(0.9 * i + 0.4 * k) + 0.5 * std::sin(0.23 * i * k + 1.0);
+  return f;
+}
+
+template <class Scalar>
+void BM_Sinkhorn100Cosine(benchmark::State& state) {
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> cost =
+      hudor::reward::cost_matrix(features(true), features(false), hudor::reward::Cost::cosine).cast<Scalar>();
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, 1> a = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>::Constant(100, Scalar(0.01));
+  hudor::reward::SinkhornWorkspace<Scalar> workspace(100, 100);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> plan(100, 100);
+  hudor::reward::SinkhornResult result;
+  for (auto _ : state) {
+    result = hudor::reward::sinkhorn(a, a, cost, hudor::reward::SinkhornOptions{}, workspace, plan);
+    benchmark::DoNotOptimize(plan.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["iterations"] = result.iterations;
+  state.counters["marginal_error"] = result.marginal_error;
+}
+
+// The whole FISH reward of one episode: cosine cost of 100 x 512 features, Sinkhorn, rewards.
+void BM_ImageOtReward100(benchmark::State& state) {
+  const Eigen::MatrixXd robot = features(true), human = features(false);
+  hudor::reward::ImageOtWorkspace<double> workspace;
+  Eigen::VectorXd rewards(100);
+  for (auto _ : state) {
+    hudor::reward::image_ot_rewards(robot, human, hudor::reward::ImageOtOptions{}, workspace, rewards);
+    benchmark::DoNotOptimize(rewards.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_ObjectMotion<float>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ObjectMotion<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EpisodeReward<float>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EpisodeReward<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RewardFromMotion<float>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RewardFromMotion<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Sinkhorn100Cosine<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Sinkhorn100Cosine<float>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ImageOtReward100)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
