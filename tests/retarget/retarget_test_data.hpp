@@ -7,6 +7,7 @@
 #include <initializer_list>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <catch2/catch.hpp>
 
@@ -91,18 +92,24 @@ inline void write_with_placeholder_frames(const std::filesystem::path& dir, cons
   }
 }
 
-// Runs `fn`, requires a RetargetError whose message contains every one of `parts`.
-template <class Fn>
-void require_error_with(Fn&& fn, std::initializer_list<std::string> parts) {
+// Runs `fn`, requires an `Exception` whose message contains every one of `parts`.
+template <class Exception, class Fn>
+void require_error_with_type(Fn&& fn, std::initializer_list<std::string> parts) {
   try {
     fn();
-  } catch (const retarget::RetargetError& e) {
+  } catch (const Exception& e) {
     const std::string message = e.what();
     INFO("message: " << message);
     for (const auto& part : parts) CHECK(message.find(part) != std::string::npos);
     return;
   }
-  FAIL("no RetargetError thrown");
+  FAIL("no exception of the expected type thrown");
+}
+
+// Runs `fn`, requires a RetargetError whose message contains every one of `parts`.
+template <class Fn>
+void require_error_with(Fn&& fn, std::initializer_list<std::string> parts) {
+  require_error_with_type<retarget::RetargetError>(std::forward<Fn>(fn), parts);
 }
 
 }  // namespace hudor::test

@@ -79,6 +79,32 @@ TEST_CASE("a marker pose from exact corners reproduces the pose", "[vision][cali
   }
 }
 
+TEST_CASE("a marker pose under lens distortion is recovered through the distortion model", "[vision][calibration]") {
+  retarget::CameraIntrinsics K = k_camera;
+  K.distortion = {-0.12, 0.05, 0.001, -0.0007, 0.0};
+  const Eigen::Isometry3d H_MC = make_pose(M_PI - 0.3, 0.2, 0.5, 0.12, -0.08, 0.45);  // off-centre, where distortion is large
+  vision::MarkerDetection d;
+  d.corners_px = vision::project_points(H_MC * retarget::marker_corners(0.05), K);
+  // The distorted corners differ from the pinhole ones by pixels, so ignoring the model would show.
+  CHECK((d.corners_px.col(0) - pinhole(K, H_MC * Eigen::Vector3d(retarget::marker_corners(0.05).col(0)))).norm() > 1.0);
+  const auto pose = vision::estimate_marker_pose(d, 0.05, K);
+  CHECK(pose.H_XC.isApprox(H_MC, 1e-6));
+}
+
+TEST_CASE("the camera is located from rendered views of the table marker", "[vision][calibration]") {
+  const Eigen::Isometry3d H_WC = make_pose(M_PI - 0.35, 0.1, 0.3, -0.02, 0.03, 0.38);
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < 5; ++i) images.push_back(render_marker(H_WC, k_camera, vision::ReferenceMarkers::table_id, 0.05, 1.0, 3.0, 100 + i));
+  const auto camera = vision::locate_camera(images, vision::MarkerDetector{}, vision::ReferenceMarkers::table_id, 0.05, k_camera);
+  const Eigen::Isometry3d H_CW = H_WC.inverse();
+  CHECK((camera.H_CW.translation() - H_CW.translation()).norm() < 0.005);
+  CHECK(angle_deg(camera.H_CW.rotation(), H_CW.rotation()) < 0.5);
+  images.emplace_back(480, 640, CV_8UC1, cv::Scalar(255));
+  test::require_error_with_type<vision::CalibrationError>(
+      [&] { (void)vision::locate_camera(images, vision::MarkerDetector{}, vision::ReferenceMarkers::table_id, 0.05, k_camera); },
+      {"image 5", "table marker 189 not found"});
+}
+
 TEST_CASE("synthetic marker images recover the pose within 5 mm and 0.5 degrees", "[vision][calibration]") {
   const vision::MarkerDetector detector;
   // Rotations about x of ~180 degrees face the marker to the camera; tilts up to 40 degrees.

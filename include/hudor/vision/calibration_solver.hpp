@@ -106,6 +106,38 @@ struct PnpPose {
   return solve_pnp(retarget::marker_corners(length_m), marker.corners_px, K, method);
 }
 
+/// Where a static camera is, from the table marker (the world frame) seen in several frames.
+struct CameraLocation {
+  Eigen::Isometry3d H_CW = Eigen::Isometry3d::Identity();  ///< camera -> world
+  double rms_px = 0.0;  ///< reprojection error of the mean corners
+};
+
+/// H_CW from the table marker's corners in several frames of a static camera: the mean corners
+/// minimise the summed reprojection error over the frames, so one IPPE + LM solve on them is the
+/// least-squares pose; H_CW is its inverse.
+[[nodiscard]] inline CameraLocation locate_camera(std::span<const Eigen::Matrix<double, 2, 4>> table_px, double table_length_m,
+                                                  const retarget::CameraIntrinsics& K) {
+  if (table_px.empty()) throw CalibrationError("locate_camera: no detection of the table marker");
+  MarkerDetection table;
+  for (const auto& c : table_px) table.corners_px += c;
+  table.corners_px /= static_cast<double>(table_px.size());
+  const PnpPose H_WC = estimate_marker_pose(table, table_length_m, K);
+  return {H_WC.H_XC.inverse(Eigen::Isometry), H_WC.rms_px};
+}
+
+/// locate_camera on images: detects marker `table_id` in each; throws CalibrationError naming
+/// the first image where it is missing.
+[[nodiscard]] inline CameraLocation locate_camera(std::span<const cv::Mat> images, const MarkerDetector& detector, int table_id,
+                                                  double table_length_m, const retarget::CameraIntrinsics& K) {
+  std::vector<Eigen::Matrix<double, 2, 4>> corners;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const auto found = detector.detect(images[i], table_id);
+    if (!found) throw CalibrationError("locate_camera: image " + std::to_string(i) + ": table marker " + std::to_string(table_id) + " not found");
+    corners.push_back(found->corners_px);
+  }
+  return locate_camera(corners, table_length_m, K);
+}
+
 /// One arm pose of the robot-base calibration as the camera sees it.
 struct RobotBaseObservation {
   Eigen::Isometry3d H_ER;               ///< end effector -> robot base, from forward kinematics
@@ -128,21 +160,15 @@ struct RobotBaseCalibration {
 /// base. H_RC (robot base -> camera) minimises the reprojection error sum_ij |u_ij - pi(H_RC p_ij)|^2
 /// over all poses (SQPnP, then Levenberg-Marquardt). The camera sees the table marker (side
 /// `table_length_m`) in every frame; with a static camera the mean corners minimise the same
-/// error, giving H_WC by IPPE + LM. Then H_CW = H_WC^-1 and H_RW = H_CW H_RC.
+/// error, giving H_CW (locate_camera). Then H_RW = H_CW H_RC.
 [[nodiscard]] inline RobotBaseCalibration calibrate_robot_base(std::span<const Eigen::Matrix<double, 2, 4>> table_px,
                                                               double table_length_m,
                                                               std::span<const RobotBaseObservation> observations,
                                                               const Eigen::Matrix<double, 3, 4>& hand_corners_eef_m,
                                                               const retarget::CameraIntrinsics& K) {
-  if (table_px.empty()) throw CalibrationError("calibrate_robot_base: no detection of the table marker");
   if (observations.size() < 3)
     throw CalibrationError("calibrate_robot_base: " + std::to_string(observations.size()) + " arm poses, need at least 3 (50 in the reference set-up)");
-  Eigen::Matrix<double, 2, 4> table_mean = Eigen::Matrix<double, 2, 4>::Zero();
-  for (const auto& c : table_px) table_mean += c;
-  table_mean /= static_cast<double>(table_px.size());
-  MarkerDetection table;
-  table.corners_px = table_mean;
-  const PnpPose H_WC = estimate_marker_pose(table, table_length_m, K);
+  const CameraLocation camera = locate_camera(table_px, table_length_m, K);
 
   Eigen::Matrix3Xd base(3, 4 * static_cast<Eigen::Index>(observations.size()));
   Eigen::Matrix2Xd pixels(2, base.cols());
@@ -154,9 +180,9 @@ struct RobotBaseCalibration {
   const PnpPose H_RC = solve_pnp(base, pixels, K, PnpMethod::sqpnp);
 
   RobotBaseCalibration result;
-  result.H_CW = H_WC.H_XC.inverse(Eigen::Isometry);
+  result.H_CW = camera.H_CW;
   result.H_RW = result.H_CW * H_RC.H_XC;
-  result.table_rms_px = H_WC.rms_px;
+  result.table_rms_px = camera.rms_px;
   result.hand_rms_px = H_RC.rms_px;
   return result;
 }
