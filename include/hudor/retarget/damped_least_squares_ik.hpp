@@ -48,13 +48,14 @@ struct DampedLeastSquaresOptions {
   Scalar hand_to_arm_step_ratio = 50;         ///< W^-1 of hand joints over arm joints
   Scalar damping_scale = 1;                   ///< initial lambda / (0.5 e^T e)
   Scalar damping_floor = 1e-9;                ///< lambda's lower bound (m^2)
-  Scalar posture_gain = 0.02;                 ///< fraction of (rest - q) per iteration, null space
+  Scalar posture_gain = 0.05;                 ///< fraction of (rest - q) per iteration, null space
   Scalar posture_residual_m = 1e-3;           ///< the posture acts only while the residual exceeds it
   Configuration<Robot, Scalar> rest = mid_limits<Robot, Scalar>();  ///< posture target
   Scalar orientation_weight_m_per_rad = 1;    ///< pose targets: metres one radian is worth
   std::array<Scalar, Robot::num_tips> tip_weights = filled_array<Scalar, Robot::num_tips>(Scalar(1));  ///< 0 ignores a tip
   Scalar gradient_tolerance = 1e-7;           ///< W^-1 |J^T e|_inf / |e| (m/rad): stop, local minimum
   Scalar stationary_tolerance = 1e-3;         ///< the same at the end: unreachable rather than stalled
+  Scalar flat_cost_fraction = 1e-2;           ///< cost fall over the last 10 iterations: below, unreachable
   int stall_iterations = 20;                  ///< rejected or negligible steps in a row
   RestartOptions restarts;                    ///< none by default
 };
@@ -181,9 +182,13 @@ class DampedLeastSquaresIk {
   }
 
   // The bound-constrained LM step at q (active set: violators fixed at their bound, re-solve).
+  // kind: clamp (a joint that would cross its bound is held at it, the rest re-solved) or truncate
+  // (joints at a bound pushing outward are held, the step is shortened to the first bound hit).
+  enum class StepKind { clamp, truncate };
+
   template <class Task>
   Config constrained_step(const Evaluation<Task>& ev, const Config& q, const Bounds& bounds, Scalar lambda,
-                          bool with_posture) const {
+                          bool with_posture, StepKind kind) const {
     constexpr int m = total_rows<Task>;
     std::array<bool, dof> fixed{};
     Config dq_fixed = Config::Zero();
@@ -203,12 +208,23 @@ class DampedLeastSquaresIk {
         if (fixed[j]) continue;
         const Scalar next = q[j] + dq[j];
         if (next < bounds.lower[j] || next > bounds.upper[j]) {
+          const bool at_bound = next < bounds.lower[j] ? q[j] <= bounds.lower[j] : q[j] >= bounds.upper[j];
+          if (kind == StepKind::truncate && !at_bound) continue;
           fixed[j] = true;
           dq_fixed[j] = (next < bounds.lower[j] ? bounds.lower[j] : bounds.upper[j]) - q[j];
           violated = true;
         }
       }
       if (!violated) break;
+    }
+    if (kind == StepKind::truncate) {
+      Scalar alpha = 1;
+      for (int j = 0; j < dof; ++j) {
+        if (fixed[j]) continue;
+        if (q[j] + dq[j] > bounds.upper[j]) alpha = std::min(alpha, (bounds.upper[j] - q[j]) / dq[j]);
+        if (q[j] + dq[j] < bounds.lower[j]) alpha = std::min(alpha, (bounds.lower[j] - q[j]) / dq[j]);
+      }
+      dq *= alpha;
     }
     return dq;
   }
@@ -239,7 +255,10 @@ class DampedLeastSquaresIk {
     int idle = 0;
     int it = 0;
     best.status = IkStatus::max_iterations;
+    constexpr int window = 10;
+    std::array<Scalar, window> history{};  // the cost at the start of the last `window` iterations
     for (; it < options_.max_iterations; ++it) {
+      history[it % window] = ev.cost;
       if (task.converged(ev.residual_m, ev.orientation_rad)) {
         best.status = IkStatus::converged;
         break;
@@ -255,8 +274,10 @@ class DampedLeastSquaresIk {
       // Posture only while the task error is coarse: the last iterations are pure Gauss-Newton, so the
       // null-space motion's second-order disturbance does not hold convergence back.
       const bool posture = redundant && ev.residual_m > options_.posture_residual_m;
-      for (int attempt = posture ? 0 : 1; attempt < 2 && !accepted; ++attempt) {
-        q_trial = bounds.clamp(q + constrained_step(ev, q, bounds, lambda, attempt == 0));
+      // Attempts: clamped step with posture, clamped without, truncated without; then more damping.
+      for (int attempt = posture ? 0 : 1; attempt < 3 && !accepted; ++attempt) {
+        q_trial = bounds.clamp(q + constrained_step(ev, q, bounds, lambda, attempt == 0,
+                                                    attempt == 2 ? StepKind::truncate : StepKind::clamp));
         evaluate(task, q_trial, trial);
         accepted = trial.cost < ev.cost;
       }
@@ -274,14 +295,18 @@ class DampedLeastSquaresIk {
       }
       if (idle >= options_.stall_iterations || !std::isfinite(scale)) {
         best.status = IkStatus::stalled;
+        ++it;
         break;
       }
     }
-    // Out of iterations or progress at a near-stationary point: the target is out of reach from
-    // here (singular optimum, e.g. a stretched arm, where LM converges only linearly).
-    if (best.status != IkStatus::converged && best.status != IkStatus::unreachable &&
-        relative_projected_gradient(ev, q, bounds) <= options_.stationary_tolerance)
-      best.status = IkStatus::unreachable;
+    // Out of iterations at a near-stationary point, or with the cost all but flat over the last
+    // iterations: a local minimum within the bounds, so the target is out of reach from
+    // here (LM converges only linearly to a singular optimum such as a stretched arm).
+    if (best.status == IkStatus::max_iterations) {
+      const bool flat = it >= window && history[it % window] - ev.cost <= options_.flat_cost_fraction * ev.cost;
+      if (flat || relative_projected_gradient(ev, q, bounds) <= options_.stationary_tolerance)
+        best.status = IkStatus::unreachable;
+    }
     // Iterates only ever decrease the cost, so the last accepted q is the best one.
     best.q = q;
     best.residual_m = ev.residual_m;
