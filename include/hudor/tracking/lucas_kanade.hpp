@@ -5,6 +5,7 @@
 // it keeps its last position, is marked invisible, and is never re-seeded elsewhere (the rigid
 // tracker in rigid_tracker.hpp is the one that re-acquires points).
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -81,7 +82,7 @@ struct Pyramid {
 /// Whether the patch of `a` at `pa` and the patch of `b` at `pb` (grey images, sub-pixel centres)
 /// show the same thing: correlated (robust to lighting) or nearly equal (for flat patches).
 struct PatchMatch {
-  cv::Mat patch_a, patch_b, result;
+  cv::Mat patch_a, patch_b;
 
   bool operator()(const cv::Mat& a, const cv::Point2f& pa, const cv::Mat& b, const cv::Point2f& pb,
                   const LucasKanadeOptions& options, double min_correlation) {
@@ -91,15 +92,26 @@ struct PatchMatch {
     return alike(patch_a, patch_b, options, min_correlation);
   }
 
-  // The same test on two patches already cut out (CV_32F, same size).
-  bool alike(const cv::Mat& first, const cv::Mat& second, const LucasKanadeOptions& options, double min_correlation) {
-    cv::Scalar mean, deviation;
-    cv::meanStdDev(first, mean, deviation);
-    if (deviation[0] < options.flat_patch_std)
-      return cv::norm(first, second, cv::NORM_L1) / static_cast<double>(first.total()) <= options.max_patch_difference;
-    cv::matchTemplate(second, first, result, cv::TM_CCOEFF_NORMED);
-    const double correlation = result.at<float>(0, 0);
-    return std::isfinite(correlation) && correlation >= min_correlation;
+  // The same test on two patches already cut out (CV_32F, same size, continuous).
+  static bool alike(const cv::Mat& first, const cv::Mat& second, const LucasKanadeOptions& options,
+                    double min_correlation) {
+    const auto* a = first.ptr<float>();
+    const auto* b = second.ptr<float>();
+    const auto count = static_cast<int>(first.total());
+    double sum_a = 0, sum_b = 0, sum_aa = 0, sum_bb = 0, sum_ab = 0, sum_abs = 0;
+    for (int i = 0; i < count; ++i) {
+      sum_a += a[i];
+      sum_b += b[i];
+      sum_aa += static_cast<double>(a[i]) * a[i];
+      sum_bb += static_cast<double>(b[i]) * b[i];
+      sum_ab += static_cast<double>(a[i]) * b[i];
+      sum_abs += std::abs(a[i] - b[i]);
+    }
+    const double var_a = std::max(0.0, sum_aa / count - (sum_a / count) * (sum_a / count));
+    if (var_a < options.flat_patch_std * options.flat_patch_std) return sum_abs / count <= options.max_patch_difference;
+    const double var_b = std::max(0.0, sum_bb / count - (sum_b / count) * (sum_b / count));
+    const double covariance = sum_ab / count - (sum_a / count) * (sum_b / count);
+    return var_b > 0 && covariance >= min_correlation * std::sqrt(var_a * var_b);
   }
 };
 
