@@ -405,62 +405,75 @@ Model build_model(const UrdfModel& u, const GenerateOptions& o) {
 struct Body {  // the frame after a movable joint, rotated so that the joint axis is its z axis
   SymRot r;
   SymVec p;
-  SymVec axis;    // joint axis in the root frame (the z column of the joint frame)
-  SymVec origin;  // joint origin in the root frame
+  SymVec axis;    // joint axis (the z column of the joint frame)
+  SymVec origin;  // joint origin
 };
 
 struct LinkFrame {
-  int body;               // index into bodies, -1: the root frame itself
+  int body;                  // index into bodies, -1: the base frame itself
   Eigen::Isometry3d offset;  // constant transform from the body frame to the link frame
 };
 
-struct Kinematics {
-  Program program;
-  std::vector<Body> bodies;       // one per model joint
-  std::vector<LinkFrame> frames;  // one per model link
-  std::vector<int> joint_of_link;  // model joint index per model link, -1 if fixed or root
+// Frames of the links of one subtree, relative to the subtree's base link: the root for the world
+// frames, or a branch link (the palm) whose fingers are computed in its frame. A finger computed in
+// the palm frame starts from constants, so it folds further, and it no longer waits for the arm:
+// the two chains run side by side and meet in one transform at the end.
+struct Frames {
+  int base = 0;
+  std::vector<Body> bodies;       // per model joint (valid below base)
+  std::vector<LinkFrame> frames;  // per model link (valid in the subtree)
+  std::vector<bool> in_subtree;   // per model link
 
   SymRot rotation(int body) const { return body < 0 ? constant_rot(Eigen::Matrix3d::Identity()) : bodies[body].r; }
   SymVec position(int body) const { return body < 0 ? constant_vec(Eigen::Vector3d::Zero()) : bodies[body].p; }
 };
 
-Kinematics build_kinematics(const UrdfModel& u, const Model& m) {
-  Kinematics k;
-  k.bodies.resize(m.joints.size());
-  k.joint_of_link.assign(m.links.size(), -1);
-  for (std::size_t j = 0; j < m.joints.size(); ++j) k.joint_of_link[m.joints[j].child_link] = static_cast<int>(j);
-
+struct Kinematics {
+  Program program;
+  std::vector<int> joint_of_link;  // model joint index per model link, -1 if fixed or root
   // One sin/cos slot per distinct angle: a mimic joint with multiplier 1 and offset 0 shares its
   // leader's slot.
   std::map<std::tuple<int, double, double>, int> slot_of;
-  k.frames.resize(m.links.size());
-  k.frames[0] = {-1, Eigen::Isometry3d::Identity()};
-  for (std::size_t l = 1; l < m.links.size(); ++l) {
+  Frames world;
+  std::map<int, Frames> local;  // by branch link
+};
+
+Frames build_frames(Kinematics& k, const UrdfModel& u, const Model& m, int base) {
+  Frames f;
+  f.base = base;
+  f.bodies.resize(m.joints.size());
+  f.frames.resize(m.links.size());
+  f.in_subtree.assign(m.links.size(), false);
+  f.in_subtree[base] = true;
+  f.frames[base] = {-1, Eigen::Isometry3d::Identity()};
+  Program& p = k.program;
+  for (std::size_t l = base + 1; l < m.links.size(); ++l) {
+    if (!f.in_subtree[m.link_parent[l]]) continue;
+    f.in_subtree[l] = true;
     const UrdfJoint& uj = u.joints[m.link_joint[l]];
-    const LinkFrame& parent = k.frames[m.link_parent[l]];
+    const LinkFrame& parent = f.frames[m.link_parent[l]];
     const Eigen::Isometry3d joint_origin = snapped(Eigen::Isometry3d(parent.offset * pose_matrix(uj.origin)));
     const int ji = k.joint_of_link[l];
     if (ji < 0) {
-      k.frames[l] = {parent.body, joint_origin};
+      f.frames[l] = {parent.body, joint_origin};
       continue;
     }
     const ModelJoint& mj = m.joints[ji];
     const Eigen::Matrix3d align = align_z_to(Eigen::Vector3d(uj.axis[0], uj.axis[1], uj.axis[2]));
     const Eigen::Matrix3d fixed_rotation = snapped(Eigen::Matrix3d(joint_origin.linear() * align));
-    Program& p = k.program;
-    p.label = u.links[m.links[l]] + " (joint " + uj.name + ")";
-    const SymRot parent_r = k.rotation(parent.body);
-    const SymVec parent_p = k.position(parent.body);
+    p.label = u.links[m.links[l]] + " (joint " + uj.name + (base > 0 ? ", in the frame of " + u.links[m.links[base]] : "") + ")";
+    const SymRot parent_r = f.rotation(parent.body);
+    const SymVec parent_p = f.position(parent.body);
 
-    Body& b = k.bodies[ji];
+    Body& b = f.bodies[ji];
     const SymRot a = times(p, parent_r, fixed_rotation);
     b.origin = transform_point(p, parent_r, parent_p, joint_origin.translation());
     b.axis = {a[2], a[5], a[8]};
     if (!mj.prismatic) {
       const auto key = std::make_tuple(mj.q_index, mj.multiplier, mj.offset);
-      auto it = slot_of.find(key);
-      const int slot = it != slot_of.end() ? it->second : p.add_slot({mj.q_index, mj.multiplier, mj.offset});
-      slot_of.emplace(key, slot);
+      auto it = k.slot_of.find(key);
+      const int slot = it != k.slot_of.end() ? it->second : p.add_slot({mj.q_index, mj.multiplier, mj.offset});
+      k.slot_of.emplace(key, slot);
       const Atom c = p.cos_of(slot), s = p.sin_of(slot);
       for (int i = 0; i < 3; ++i) {
         Sum x, y;
@@ -488,72 +501,161 @@ Kinematics build_kinematics(const UrdfModel& u, const Model& m) {
     }
     Eigen::Isometry3d undo_align = Eigen::Isometry3d::Identity();
     undo_align.linear() = align.transpose();
-    k.frames[l] = {ji, undo_align};
+    f.frames[l] = {ji, undo_align};
+  }
+  return f;
+}
+
+SymVec link_position(Program& p, const Frames& f, int link) {
+  const LinkFrame& lf = f.frames[link];
+  return transform_point(p, f.rotation(lf.body), f.position(lf.body), lf.offset.translation());
+}
+
+SymRot link_rotation(Program& p, const Frames& f, int link) {
+  const LinkFrame& lf = f.frames[link];
+  return times(p, f.rotation(lf.body), lf.offset.linear());
+}
+
+// R * v for symbolic R and v.
+SymVec rotate(Program& p, const SymRot& r, const SymVec& v) {
+  SymVec out;
+  for (int i = 0; i < 3; ++i) {
+    Sum s;
+    for (int m = 0; m < 3; ++m) add(s, 1.0, r[3 * i + m], v[m]);
+    out[i] = p.materialize(s);
+  }
+  return out;
+}
+
+SymVec plus(Program& p, const SymVec& a, const SymVec& b) {
+  SymVec out;
+  for (int i = 0; i < 3; ++i) {
+    Sum s;
+    add(s, 1.0, a[i]);
+    add(s, 1.0, b[i]);
+    out[i] = p.materialize(s);
+  }
+  return out;
+}
+
+SymRot product(Program& p, const SymRot& a, const SymRot& b) {
+  SymRot out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Sum s;
+      for (int m = 0; m < 3; ++m) add(s, 1.0, a[3 * i + m], b[3 * m + j]);
+      out[3 * i + j] = p.materialize(s);
+    }
+  return out;
+}
+
+// Branch links: not the root, and with two or more child subtrees that hold tips.
+std::vector<bool> branch_links(const Model& m) {
+  const int n = static_cast<int>(m.links.size());
+  std::vector<int> tips_below(n, 0);
+  for (int t : m.tips) ++tips_below[t];
+  for (int l = n - 1; l > 0; --l) tips_below[m.link_parent[l]] += tips_below[l];
+  std::vector<int> tip_children(n, 0);
+  for (int l = 1; l < n; ++l)
+    if (tips_below[l] > 0) ++tip_children[m.link_parent[l]];
+  std::vector<bool> branch(n, false);
+  for (int l = 1; l < n; ++l) branch[l] = tip_children[l] >= 2;
+  return branch;
+}
+
+// The deepest branch link strictly above `link`, or 0 (the root) if there is none.
+int branch_above(const Model& m, const std::vector<bool>& branch, int link) {
+  for (int l = m.link_parent[link]; l > 0; l = m.link_parent[l])
+    if (branch[l]) return l;
+  return 0;
+}
+
+Kinematics build_kinematics(const UrdfModel& u, const Model& m) {
+  Kinematics k;
+  k.joint_of_link.assign(m.links.size(), -1);
+  for (std::size_t j = 0; j < m.joints.size(); ++j) k.joint_of_link[m.joints[j].child_link] = static_cast<int>(j);
+  k.world = build_frames(k, u, m, 0);
+  const std::vector<bool> branch = branch_links(m);
+  for (int t : m.tips) {
+    const int b = branch_above(m, branch, t);
+    if (b > 0 && k.local.count(b) == 0) k.local.emplace(b, build_frames(k, u, m, b));
   }
   return k;
 }
 
-SymVec link_position(Kinematics& k, int link) {
-  const LinkFrame& f = k.frames[link];
-  return transform_point(k.program, k.rotation(f.body), k.position(f.body), f.offset.translation());
-}
-
-SymRot link_rotation(Kinematics& k, int link) {
-  const LinkFrame& f = k.frames[link];
-  return times(k.program, k.rotation(f.body), f.offset.linear());
-}
-
-// Model joints between the root and a link, root first.
-std::vector<int> chain_of(const Model& m, const Kinematics& k, int link) {
+// Model joints between a base link and a link, base first.
+std::vector<int> chain_of(const Model& m, const Kinematics& k, int link, int base = 0) {
   std::vector<int> chain;
-  for (int l = link; l > 0; l = m.link_parent[l])
+  for (int l = link; l != base && l > 0; l = m.link_parent[l])
     if (k.joint_of_link[l] >= 0) chain.push_back(k.joint_of_link[l]);
   std::reverse(chain.begin(), chain.end());
   return chain;
 }
 
-struct TipJacobian {
+// Position, orientation and Jacobian of a tip, through its branch link's frame where it has one.
+struct TipKinematics {
+  SymVec p;
+  SymRot r;
   std::vector<SymVec> linear;   // per q index
   std::vector<SymVec> angular;  // per q index
   std::vector<bool> nonzero;    // per q index: the joint moves the tip
 };
 
-TipJacobian tip_jacobian(Kinematics& k, const Model& m, int link, const SymVec& tip) {
+TipKinematics tip_kinematics(Kinematics& k, const Model& m, const std::vector<bool>& branch, int link,
+                             const std::string& name) {
   Program& p = k.program;
+  const int base = branch_above(m, branch, link);
+  const Frames& f = base > 0 ? k.local.at(base) : k.world;
+  TipKinematics out;
+
+  // Position and orientation: the tip in the base frame, then the base's world pose.
+  p.label = "tip " + name;
+  const SymVec p_local = link_position(p, f, link);
+  SymRot base_r = constant_rot(Eigen::Matrix3d::Identity());
+  if (base > 0) {
+    base_r = link_rotation(p, k.world, base);
+    out.p = plus(p, link_position(p, k.world, base), rotate(p, base_r, p_local));
+  } else {
+    out.p = p_local;
+  }
+
+  // Jacobian columns: joints above the base in the world frame, joints below it in the base frame
+  // rotated into the world.
+  p.label = "Jacobian of tip " + name;
   const int dof = static_cast<int>(m.q_joints.size());
   std::vector<Sum> lin(dof * 3), ang(dof * 3);
-  TipJacobian out;
   out.nonzero.assign(dof, false);
-  for (int ji : chain_of(m, k, link)) {
-    const ModelJoint& mj = m.joints[ji];
-    const Body& b = k.bodies[ji];
+  auto add_column = [&](const ModelJoint& mj, const Body& b, const SymVec& tip, const SymRot* to_world) {
     const int col = mj.q_index;
     out.nonzero[col] = true;
-    if (mj.prismatic) {
-      for (int i = 0; i < 3; ++i) add(lin[3 * col + i], mj.multiplier, b.axis[i]);
-      continue;
+    SymVec v = b.axis, w = b.axis;
+    if (!mj.prismatic) {
+      SymVec d;
+      for (int i = 0; i < 3; ++i) {
+        Sum s;
+        add(s, 1.0, tip[i]);
+        add(s, -1.0, b.origin[i]);
+        d[i] = p.materialize(s);
+      }
+      for (int i = 0; i < 3; ++i) {
+        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+        Sum s;
+        add(s, 1.0, b.axis[i1], d[i2]);
+        add(s, -1.0, b.axis[i2], d[i1]);
+        v[i] = p.materialize(s);
+      }
     }
-    SymVec d;
+    if (to_world != nullptr) {
+      v = rotate(p, *to_world, v);
+      if (!mj.prismatic) w = rotate(p, *to_world, w);
+    }
     for (int i = 0; i < 3; ++i) {
-      Sum s;
-      add(s, 1.0, tip[i]);
-      add(s, -1.0, b.origin[i]);
-      d[i] = p.materialize(s);
+      add(lin[3 * col + i], mj.multiplier, v[i]);
+      if (!mj.prismatic) add(ang[3 * col + i], mj.multiplier, w[i]);
     }
-    const Atom* w = b.axis.data();
-    SymVec cross;
-    for (int i = 0; i < 3; ++i) {
-      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
-      Sum s;
-      add(s, 1.0, w[i1], d[i2]);
-      add(s, -1.0, w[i2], d[i1]);
-      cross[i] = p.materialize(s);
-    }
-    for (int i = 0; i < 3; ++i) {
-      add(lin[3 * col + i], mj.multiplier, cross[i]);
-      add(ang[3 * col + i], mj.multiplier, w[i]);
-    }
-  }
+  };
+  for (int ji : chain_of(m, k, base)) add_column(m.joints[ji], k.world.bodies[ji], out.p, nullptr);
+  for (int ji : chain_of(m, k, link, base)) add_column(m.joints[ji], f.bodies[ji], p_local, base > 0 ? &base_r : nullptr);
   out.linear.resize(dof);
   out.angular.resize(dof);
   for (int c = 0; c < dof; ++c)
@@ -561,6 +663,9 @@ TipJacobian tip_jacobian(Kinematics& k, const Model& m, int link, const SymVec& 
       out.linear[c][i] = p.materialize(lin[3 * c + i]);
       out.angular[c][i] = p.materialize(ang[3 * c + i]);
     }
+
+  p.label = "orientation of tip " + name;
+  out.r = base > 0 ? product(p, base_r, link_rotation(p, f, link)) : link_rotation(p, f, link);
   return out;
 }
 
@@ -746,28 +851,26 @@ std::string generate_header(const UrdfModel& u, const GenerateOptions& o) {
   const int nlinks = static_cast<int>(m.links.size());
 
   // All outputs, built once so that common subexpressions are shared.
-  std::vector<SymVec> tip_p(ntips);
-  std::vector<SymRot> tip_r(ntips);
-  std::vector<TipJacobian> tip_j(ntips);
   auto link_name = [&](int l) { return u.links[m.links[l]]; };
+  // The all-tips functions go through the branch links' frames (shorter dependency chains, fewer
+  // operations); the one-tip functions through the world frames, which are cheaper for a single chain.
+  const std::vector<bool> branch = branch_links(m), no_branch(m.links.size(), false);
+  std::vector<TipKinematics> tip_j, tip_world;
+  for (int t = 0; t < ntips; ++t) tip_j.push_back(tip_kinematics(k, m, branch, m.tips[t], link_name(m.tips[t])));
+  for (int t = 0; t < ntips; ++t) tip_world.push_back(tip_kinematics(k, m, no_branch, m.tips[t], link_name(m.tips[t])));
+  std::vector<SymVec> tip_p(ntips), tip_world_p(ntips);
+  std::vector<SymRot> tip_world_r(ntips);
   for (int t = 0; t < ntips; ++t) {
-    k.program.label = "tip " + link_name(m.tips[t]);
-    tip_p[t] = link_position(k, m.tips[t]);
-  }
-  for (int t = 0; t < ntips; ++t) {
-    k.program.label = "Jacobian of tip " + link_name(m.tips[t]);
-    tip_j[t] = tip_jacobian(k, m, m.tips[t], tip_p[t]);
-  }
-  for (int t = 0; t < ntips; ++t) {
-    k.program.label = "orientation of tip " + link_name(m.tips[t]);
-    tip_r[t] = link_rotation(k, m.tips[t]);
+    tip_p[t] = tip_j[t].p;
+    tip_world_p[t] = tip_world[t].p;
+    tip_world_r[t] = tip_world[t].r;
   }
   std::vector<SymVec> link_p(nlinks);
   std::vector<SymRot> link_r(nlinks);
   for (int l = 0; l < nlinks; ++l) {
     k.program.label = "link " + link_name(l);
-    link_p[l] = link_position(k, l);
-    link_r[l] = link_rotation(k, l);
+    link_p[l] = link_position(k.program, k.world, l);
+    link_r[l] = link_rotation(k.program, k.world, l);
   }
 
   std::vector<Output> positions, jacobian;
@@ -970,8 +1073,8 @@ std::string generate_header(const UrdfModel& u, const GenerateOptions& o) {
     std::vector<Output> out;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
-        out.push_back({"pose.linear()(" + std::to_string(i) + ", " + std::to_string(j) + ")", tip_r[t][3 * i + j]});
-    for (int i = 0; i < 3; ++i) out.push_back({"pose.translation()(" + std::to_string(i) + ")", tip_p[t][i]});
+        out.push_back({"pose.linear()(" + std::to_string(i) + ", " + std::to_string(j) + ")", tip_world_r[t][3 * i + j]});
+    for (int i = 0; i < 3; ++i) out.push_back({"pose.translation()(" + std::to_string(i) + ")", tip_world_p[t][i]});
     h << "      " << (t + 1 < ntips ? "case " + std::to_string(t) + ":" : "default:") << " {  // " << tip_names[t] << "\n"
       << e.body(out, "        ") << "        return;\n      }\n";
   }
@@ -993,9 +1096,9 @@ std::string generate_header(const UrdfModel& u, const GenerateOptions& o) {
     std::vector<Output> out;
     for (int c = 0; c < dof; ++c) {
       for (int i = 0; i < 3; ++i)
-        out.push_back({"jacobian(" + std::to_string(i) + ", " + std::to_string(c) + ")", tip_j[t].linear[c][i]});
+        out.push_back({"jacobian(" + std::to_string(i) + ", " + std::to_string(c) + ")", tip_world[t].linear[c][i]});
       for (int i = 0; i < 3; ++i)
-        out.push_back({"jacobian(" + std::to_string(3 + i) + ", " + std::to_string(c) + ")", tip_j[t].angular[c][i]});
+        out.push_back({"jacobian(" + std::to_string(3 + i) + ", " + std::to_string(c) + ")", tip_world[t].angular[c][i]});
     }
     h << "      " << (t + 1 < ntips ? "case " + std::to_string(t) + ":" : "default:") << " {  // " << tip_names[t] << "\n"
       << e.body(out, "        ") << "        return;\n      }\n";
