@@ -72,7 +72,14 @@ struct ReLU {
   /// dx = dy where y > 0, else 0 (dx may alias dy).
   template <class Scalar>
   static void backward(const ConstMatrixRef<Scalar>& y, const ConstMatrixRef<Scalar>& dy, MatrixRef<Scalar> dx) {
-    dx = (y.array() > Scalar(0)).select(dy, Scalar(0));
+    // A plain loop over contiguous columns: the compiler turns it into compare-and-mask SIMD,
+    // which Eigen's select() does not (it was 30% of an update).
+    for (Index j = 0; j < y.cols(); ++j) {
+      const Scalar* yj = y.col(j).data();
+      const Scalar* dyj = dy.col(j).data();
+      Scalar* dxj = dx.col(j).data();
+      for (Index i = 0; i < y.rows(); ++i) dxj[i] = yj[i] > Scalar(0) ? dyj[i] : Scalar(0);
+    }
   }
 };
 
