@@ -3,7 +3,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "hudor/collision/shape_distance.hpp"
 
@@ -141,4 +145,36 @@ TEST_CASE("degenerate shapes and tables are rejected with the offending value", 
   CHECK_THROWS_WITH(make_geometry(sphere(std::nan(""))), Catch::Contains("size[0] = nan"));
   CHECK_THROWS_AS(Table::halfspace({0, 0, 0}, 0), CollisionError);
   CHECK_THROWS_WITH(Table::box(Eigen::Isometry3d::Identity(), {1, -1, 1}), Catch::Contains("must be positive"));
+}
+
+TEST_CASE("each pair type gets the better of FCL's two GJK solvers", "[collision]") {
+  // Both solvers return the distance between two points on the shapes, an upper bound of the
+  // true distance: the smaller one is the better. 2,000 random poses per pair type.
+  const CollisionShape b1 = box(0.0196, 0.0275, 0.054), b2 = box(0.0196, 0.0275, 0.0384);
+  const CollisionShape c1 = cylinder(0.0259, 0.074), c2 = cylinder(0.01, 0.06);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto random_pose = [&](double spread) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    t.translation() << spread * u(rng), spread * u(rng), spread * u(rng);
+    return t;
+  };
+  for (const auto& [a, b] : std::vector<std::pair<CollisionShape, CollisionShape>>{{b1, b2}, {b1, c1}, {c1, c2}}) {
+    const auto ga = make_geometry(a), gb = make_geometry(b);
+    double worst = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const Eigen::Isometry3d ta = random_pose(0), tb = random_pose(0.06);
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto solver : {fcl::GST_LIBCCD, fcl::GST_INDEP}) {
+        fcl::DistanceResultd r;
+        best = std::min(best, fcl::distance(ga.get(), ta, gb.get(), tb,
+                                            fcl::DistanceRequestd(true, false, 0, 0, 1e-12, solver), r));
+      }
+      if (best < 0) continue;
+      worst = std::max(worst, distance(*ga, ta, *gb, tb).distance_m - best);
+    }
+    INFO("shape types " << static_cast<int>(a.type) << ", " << static_cast<int>(b.type));
+    CHECK(worst < 1e-9);
+  }
 }

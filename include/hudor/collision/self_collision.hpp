@@ -107,7 +107,8 @@ struct CollisionPair {
 
 /// Options of SelfCollisionModel.
 struct SelfCollisionOptions {
-  /// The hand's palm: links below it are fingers (one per child branch), links above are the arm.
+  /// The hand's palm: links below it are fingers (one per moving child branch), the palm link
+  /// and links fixed below it are the palm, all links above it (even rigid ones) the arm.
   /// Empty: no hand, every self pair is arm-arm and every shape off the root body meets the table.
   std::string palm_link = "allegro_palm";
   /// Checked against the hand's shapes (or, without a hand, every shape not on the root body).
@@ -310,17 +311,20 @@ class SelfCollisionModel {
     const int palm_body = body_[idx(palm)];
     std::vector<int> finger_of_body(idx(num_links), -3);  // -3: not yet known
     for (int k = 0; k < num_links; ++k) {
+      // The hand is the palm and the links below it; links above it (even rigid ones, like a
+      // wrist flange) are the arm.
+      int a = k;
+      while (a >= 0 && a != palm) a = Robot::link_parents[idx(a)];
+      if (a < 0) continue;
       // Walk up bodies; the body just below the palm body names the finger.
       int b = body_[idx(k)];
       int below = -1;
-      while (b != palm_body && b >= 0) {
+      while (b != palm_body) {
         below = b;
-        const int p = Robot::link_parents[idx(b)];
-        b = p >= 0 ? body_[idx(p)] : -1;
+        b = body_[idx(Robot::link_parents[idx(b)])];
       }
-      if (b < 0) continue;  // not under the palm: arm
       if (below < 0) {
-        finger_[idx(k)] = -1;  // the palm body itself
+        finger_[idx(k)] = -1;  // rigid on the palm
         continue;
       }
       if (finger_of_body[idx(below)] == -3) finger_of_body[idx(below)] = num_fingers_++;

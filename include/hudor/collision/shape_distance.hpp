@@ -25,12 +25,15 @@ struct PairDistance {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< unit, a towards b: d distance = normal . (dp_b - dp_a)
 };
 
-/// FCL settings of a distance query. FCL's own GJK (GST_INDEP) at 1e-12 gives distances
-/// between cylinders to about 1e-11 m; libccd's GJK stops early on two curved rims (errors of
-/// 1e-8 m at the same tolerance, measured), too coarse for finite-difference-grade gradients.
+/// FCL settings of a distance query. GJK stops when a step gains less than the tolerance. FCL 0.7
+/// has two GJK implementations and each fails where the other does not (20,000 random poses of
+/// Allegro-sized shapes, measured): its own (GST_INDEP) overestimates 0.4 % of box-box distances,
+/// by up to 2.4 mm, while libccd is exact on them; libccd stops early on curved rims (1 % of
+/// cylinder-cylinder distances off by up to 6e-7 m, box-cylinder 1.4e-8 m), where GST_INDEP is
+/// never worse. So box-box pairs go to libccd, pairs with a cylinder to GST_INDEP; sphere pairs
+/// are closed forms in both.
 struct DistanceSettings {
   double gjk_tolerance_m = 1e-12;
-  fcl::GJKSolverType gjk_solver = fcl::GST_INDEP;
 };
 
 /// The shape's pose in its link frame.
@@ -173,14 +176,16 @@ inline void set_normal(PairDistance& d, const Eigen::Vector3d& centre_a, const E
 }  // namespace internal
 
 /// Signed distance between two FCL geometries placed at pose_a and pose_b (root frame).
-/// Separated shapes: FCL's closed forms (sphere pairs) or GJK. Overlapping shapes: FCL's contact
+/// Separated shapes: FCL's closed forms (sphere pairs) or GJK (see DistanceSettings). Overlapping shapes: FCL's contact
 /// query (box-box, MPR), whose depth and normal are robust where FCL 0.7's EPA is not; the
 /// witness points are then the deepest points, contact point -+ depth / 2 along the normal.
 inline PairDistance distance(const fcl::CollisionGeometryd& a, const Eigen::Isometry3d& pose_a,
                              const fcl::CollisionGeometryd& b, const Eigen::Isometry3d& pose_b,
                              const DistanceSettings& settings = {}) {
   PairDistance out;
-  const fcl::DistanceRequestd request(true, false, 0, 0, settings.gjk_tolerance_m, settings.gjk_solver);
+  const bool curved = a.getNodeType() == fcl::GEOM_CYLINDER || b.getNodeType() == fcl::GEOM_CYLINDER;
+  const fcl::DistanceRequestd request(true, false, 0, 0, settings.gjk_tolerance_m,
+                                      curved ? fcl::GST_INDEP : fcl::GST_LIBCCD);
   fcl::DistanceResultd result;
   const double d = fcl::distance(&a, pose_a, &b, pose_b, request, result);
   if (d >= 0) {
