@@ -9,14 +9,17 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <hudor/tracking/tracks_io.hpp>
 
 #include "hudor_test_support.hpp"
+#include "synthetic_scene.hpp"
 
 namespace fs = std::filesystem;
 
@@ -110,5 +113,53 @@ TEST_CASE("hudor-track names a missing or unreadable video or mask file", "[trac
     check_one_line_error(track("--video " + human_video() + " --hsv 0,0,0:0,0,0" + out), "no pixel");
     check_one_line_error(track("--video " + human_video() + " --hsv 0,120,100:12,255,255 --rate 30" + out), "30 Hz");
   }
+  fs::remove_all(scratch());
+}
+
+TEST_CASE("hudor-track follows a synthetic video's known motion from a mask PNG, subsampled on timestamps",
+          "[tracking][cli]") {
+  // 40 frames at 20 fps of a textured object moving (1.1, 0.6) px and 0.003 rad per frame, stored
+  // losslessly (FFV1); the mask PNG is the object's first-frame box, 8 px inside its edges.
+  const hudor::test::WaveTexture object(7), background(11, 14, 0.35);
+  const hudor::test::Box box{60, 60, 180, 150};
+  const auto motion = [](int t) {
+    hudor::test::Similarity2 m;
+    m.centre_px = {120, 105};
+    m.angle_rad = 0.003 * t;
+    m.translation_px = {1.1 * t, 0.6 * t};
+    return m;
+  };
+  const fs::path video_file = scratch() / "synthetic.avi", mask_file = scratch() / "mask.png", out = scratch() / "s.npy";
+  {
+    cv::VideoWriter writer(video_file.string(), cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 20.0, {240, 200}, true);
+    if (!writer.isOpened()) HUDOR_SKIP("OpenCV has no FFV1 encoder here");
+    for (int t = 0; t < 40; ++t) {
+      cv::Mat grey = hudor::test::render_object_scene({240, 200}, object, box, background, motion(t), {}), bgr;
+      cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+      writer.write(bgr);
+    }
+  }
+  cv::Mat mask = cv::Mat::zeros(200, 240, CV_8UC1);
+  mask(cv::Rect(68, 68, 104, 74)).setTo(255);
+  REQUIRE(cv::imwrite(mask_file.string(), mask));
+  const Outcome outcome = track("--video " + quoted(video_file) + " --mask " + quoted(mask_file) +
+                                " --points 40 --rate 5 --out " + quoted(out));
+  INFO(outcome.output);
+  REQUIRE(outcome.exit_code == 0);
+  const hudor::tracking::PointTracksf tracks = hudor::tracking::read_tracks<float>(out);
+  REQUIRE(tracks.num_frames() == 10);  // source frames 0, 4, ..., 36
+  REQUIRE(tracks.num_points() == 40);
+  std::vector<double> errors;
+  for (int k = 1; k < tracks.num_frames(); ++k)
+    for (int n = 0; n < tracks.num_points(); ++n) {
+      CHECK(tracks.visible(k, n));
+      const Eigen::Vector2d truth = motion(4 * k).apply(motion(0).inverse(tracks.point(0, n).cast<double>()));
+      errors.push_back((tracks.point(k, n).cast<double>() - truth).norm());
+    }
+  std::sort(errors.begin(), errors.end());
+  INFO("median error " << errors[errors.size() / 2] << " px, worst " << errors.back() << " px");
+  // Measured 0.14 px and 0.92 px: steps of 5 px with 0.7 degrees of rotation, drift over 9 steps.
+  CHECK(errors[errors.size() / 2] < 0.25);
+  CHECK(errors.back() < 1.5);
   fs::remove_all(scratch());
 }
