@@ -27,6 +27,7 @@ namespace hudor::retarget {
 /// The collision interface DampedLeastSquaresIk accepts, and its no-op default. A term fills
 /// up to max_rows rows: residual r_k = margin - distance_k (> 0 when too close, else the row is
 /// zero) and jacobian row k = d distance_k / dq, and returns the smallest distance (m).
+/// hudor::collision::CollisionConstraintRows (FCL, collision/self_collision.hpp) is one.
 struct NoCollisionTerm {
   static constexpr int max_rows = 0;
 };
@@ -166,6 +167,7 @@ class DampedLeastSquaresIk {
     Scalar residual_m = 0;
     Scalar orientation_rad = 0;
     Scalar cost = 0;  // 0.5 e^T e
+    Scalar clearance_m = std::numeric_limits<Scalar>::infinity();  // smallest collision distance
   };
 
   template <class Task>
@@ -174,7 +176,7 @@ class DampedLeastSquaresIk {
     if constexpr (Collision::max_rows > 0) {
       Eigen::Matrix<Scalar, Collision::max_rows, 1> r;
       Eigen::Matrix<Scalar, Collision::max_rows, dof> jc;
-      collision_.rows(q, r, jc);
+      ev.clearance_m = collision_.rows(q, r, jc);
       ev.e.template tail<Collision::max_rows>() = r;
       ev.jac.template bottomRows<Collision::max_rows>() = jc;
     }
@@ -259,7 +261,8 @@ class DampedLeastSquaresIk {
     std::array<Scalar, window> history{};  // the cost at the start of the last `window` iterations
     for (; it < options_.max_iterations; ++it) {
       history[it % window] = ev.cost;
-      if (task.converged(ev.residual_m, ev.orientation_rad)) {
+      // Converged: the task within tolerance and no contact (the margin itself is a soft goal).
+      if (task.converged(ev.residual_m, ev.orientation_rad) && ev.clearance_m >= 0) {
         best.status = IkStatus::converged;
         break;
       }
@@ -311,6 +314,7 @@ class DampedLeastSquaresIk {
     best.q = q;
     best.residual_m = ev.residual_m;
     best.orientation_residual_rad = ev.orientation_rad;
+    best.clearance_m = ev.clearance_m;
     best.iterations = it;
     return best;
   }

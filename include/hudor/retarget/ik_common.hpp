@@ -49,6 +49,8 @@ struct IkResult {
   Scalar residual_m = std::numeric_limits<Scalar>::infinity();
   /// Pose targets: the orientation error angle (rad); 0 for position targets.
   Scalar orientation_residual_rad = 0;
+  /// With a collision term: the smallest pair distance (m, negative in contact); else +infinity.
+  Scalar clearance_m = std::numeric_limits<Scalar>::infinity();
   int iterations = 0;  ///< summed over restarts
   int restarts = 0;    ///< random restarts used after the first attempt from the seed
 };
