@@ -15,9 +15,15 @@ namespace {
 
 constexpr int k_frames = 120, k_points = 2500;
 
-// An object of N points sliding and turning over T frames, 10% of the points hidden at random.
+// How points are hidden: 10% at random in every frame (the worst case for the pass that takes hidden
+// points out), or a hand covering a quarter of the object (a run of point indices, as a query grid
+// orders them) from mid-episode on.
+enum Occlusion : int { k_random = 0, k_hand = 1 };
+
+// An object of N points sliding and turning over T frames.
 template <class Scalar>
-hudor::tracking::PointTracks<Scalar> episode(double turn_rad, double speed_px, unsigned seed) {
+hudor::tracking::PointTracks<Scalar> episode(double turn_rad, double speed_px, unsigned seed,
+                                             Occlusion occlusion = k_random) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 30.0);
   std::bernoulli_distribution hidden(0.1);
@@ -30,7 +36,7 @@ hudor::tracking::PointTracks<Scalar> episode(double turn_rad, double speed_px, u
       const Eigen::Vector2d p = object.col(n);
       tracks.point(t, n) << static_cast<Scalar>(240 + speed_px * t + c * p.x() - s * p.y()),
           static_cast<Scalar>(240 - 0.5 * speed_px * t + s * p.x() + c * p.y());
-      tracks.visible(t, n) = !hidden(rng);
+      tracks.visible(t, n) = occlusion == k_random ? !hidden(rng) : !(t >= k_frames / 2 && n < k_points / 4);
     }
   }
   return tracks;
@@ -38,7 +44,7 @@ hudor::tracking::PointTracks<Scalar> episode(double turn_rad, double speed_px, u
 
 template <class Scalar>
 void BM_ObjectMotion(benchmark::State& state) {
-  const auto robot = episode<Scalar>(0.5, 1.0, 2);
+  const auto robot = episode<Scalar>(0.5, 1.0, 2, static_cast<Occlusion>(state.range(0)));
   hudor::reward::ObjectMotion<Scalar> motion(3, k_frames);
   hudor::reward::MotionWorkspace<Scalar> workspace(k_points);
   for (auto _ : state) {
@@ -55,7 +61,7 @@ void BM_ObjectMotion(benchmark::State& state) {
 template <class Scalar>
 void BM_EpisodeReward(benchmark::State& state) {
   const auto human = hudor::reward::object_motion(episode<Scalar>(0.6, 1.2, 1));
-  const auto robot = episode<Scalar>(0.5, 1.0, 2);
+  const auto robot = episode<Scalar>(0.5, 1.0, 2, static_cast<Occlusion>(state.range(0)));
   hudor::reward::RewardWorkspace<Scalar> workspace(k_frames, k_points);
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> rewards(k_frames);
   hudor::reward::RewardOptions options;
@@ -125,10 +131,10 @@ void BM_ImageOtReward100(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ObjectMotion<float>)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ObjectMotion<double>)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_EpisodeReward<float>)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_EpisodeReward<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ObjectMotion<float>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ObjectMotion<double>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EpisodeReward<float>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EpisodeReward<double>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RewardFromMotion<float>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RewardFromMotion<double>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sinkhorn100Cosine<double>)->Unit(benchmark::kMicrosecond);

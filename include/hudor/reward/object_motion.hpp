@@ -8,6 +8,9 @@
 // about the centroid, rot_t = -sin(theta) * mean |p_1 - c_1|^2: it is not an angle.
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -130,8 +133,7 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
     Scalar ax = weights.row(0).dot(xy), ay = weights.row(1).dot(xy), cross = weights.row(2).dot(xy);
     Scalar count = count0, bx = bx0, by = by0;
     const bool* visible = first_visible + static_cast<Eigen::Index>(t) * points;
-    for (int n = 0; n < points; ++n) {
-      if (visible[n] || !first_visible[n]) continue;
+    const auto take_out = [&](int n) {
       const Scalar x = xy(2 * n), y = xy(2 * n + 1);
       ax -= x;
       ay -= y;
@@ -139,7 +141,21 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
       bx -= positions[2 * n] - ox;
       by -= positions[2 * n + 1] - oy;
       count -= 1;
+    };
+    // Eight visibility bytes at a time: most words have every point of frame 0 still visible.
+    int n = 0;
+    if constexpr (std::endian::native == std::endian::little) {
+      constexpr std::uint64_t ones = 0x0101010101010101ull;
+      for (; n + 8 <= points; n += 8) {
+        std::uint64_t now, before;
+        std::memcpy(&now, visible + n, 8);
+        std::memcpy(&before, first_visible + n, 8);
+        for (std::uint64_t hidden = before & ~now & ones; hidden != 0; hidden &= hidden - 1)
+          take_out(n + std::countr_zero(hidden) / 8);
+      }
     }
+    for (; n < points; ++n)
+      if (first_visible[n] && !visible[n]) take_out(n);
     const int visible_points = static_cast<int>(count);
     if (visible_points < min_visible) return {MotionStatus::too_few_visible_points, t, visible_points};
     const Scalar inv = Scalar(1) / count;

@@ -234,20 +234,18 @@ void cost_matrix(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<D
   using Scalar = typename DerivedC::Scalar;
   eigen_assert(x.cols() == y.cols() && cost_out.rows() == x.rows() && cost_out.cols() == y.rows());
   cost_out.noalias() = x.template cast<Scalar>() * y.template cast<Scalar>().transpose();
+  // Each row norm once: scale the rows of the products by x's norms, the columns by y's.
   if (cost == Cost::cosine) {
-    for (Eigen::Index i = 0; i < x.rows(); ++i) {
-      const Scalar xi = static_cast<Scalar>(x.row(i).norm());
-      for (Eigen::Index j = 0; j < y.rows(); ++j)
-        cost_out(i, j) = Scalar(1) - cost_out(i, j) / (xi * static_cast<Scalar>(y.row(j).norm()));
-    }
+    for (Eigen::Index i = 0; i < x.rows(); ++i) cost_out.row(i) /= static_cast<Scalar>(x.row(i).norm());
+    for (Eigen::Index j = 0; j < y.rows(); ++j)
+      cost_out.col(j) = (Scalar(1) - cost_out.col(j).array() / static_cast<Scalar>(y.row(j).norm())).matrix();
   } else {
     // |x|^2 + |y|^2 - 2 x.y can round below 0 for near-equal rows; the cost is a distance.
-    for (Eigen::Index i = 0; i < x.rows(); ++i) {
-      const Scalar xi = static_cast<Scalar>(x.row(i).squaredNorm());
-      for (Eigen::Index j = 0; j < y.rows(); ++j)
-        cost_out(i, j) =
-            std::max(Scalar(0), xi + static_cast<Scalar>(y.row(j).squaredNorm()) - Scalar(2) * cost_out(i, j));
-    }
+    cost_out *= Scalar(-2);
+    for (Eigen::Index i = 0; i < x.rows(); ++i)
+      cost_out.row(i).array() += static_cast<Scalar>(x.row(i).squaredNorm());
+    for (Eigen::Index j = 0; j < y.rows(); ++j)
+      cost_out.col(j) = (cost_out.col(j).array() + static_cast<Scalar>(y.row(j).squaredNorm())).cwiseMax(Scalar(0)).matrix();
   }
 }
 
