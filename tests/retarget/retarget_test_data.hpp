@@ -69,6 +69,10 @@ inline retarget::Demonstration make_demonstration(int samples = 120, bool with_w
           Eigen::Vector3d(0.1 * f + 0.05 * std::sin(t), 0.02 * f - 0.03 * std::cos(2 * t), 0.3 + 0.01 * t + 0.001 * f);
     if (with_wrist) s.wrist_pose.push_back(make_pose(0.1 * std::sin(t), 0.2, -0.3 + 0.01 * k, 0.1, 0.2 + 0.001 * k, 0.4));
   }
+  for (int k = 0; k < 25; ++k) {  // the table marker seen by the headset before the demonstration
+    demo.table_marker_in_headset.time_s.push_back(t0 - 1.0 + k / 60.0);
+    demo.table_marker_in_headset.pose.push_back(make_pose(2.9, 0.1 + 0.001 * k, -0.2, 0.05, -0.4, 0.7 + 0.0001 * k));
+  }
   demo.pinch = {t0 + 0.2, t0 + (samples - 10) / 60.0};
   for (int k = 0; t0 + 0.01 + k / 30.0 < s.time_s.back(); ++k) demo.frames.time_s.push_back(t0 + 0.01 + k / 30.0);
   demo.frames.source = retarget::FrameSource::video;

@@ -30,6 +30,10 @@ void require_same(const retarget::Demonstration& a, const retarget::Demonstratio
   CHECK(a.calibration.H_OW.isApprox(b.calibration.H_OW, 1e-14));
   CHECK(a.calibration.H_RW.isApprox(b.calibration.H_RW, 1e-14));
   REQUIRE(a.calibration.H_CW.has_value() == b.calibration.H_CW.has_value());
+  CHECK(a.table_marker_in_headset.time_s == b.table_marker_in_headset.time_s);
+  REQUIRE(a.table_marker_in_headset.pose.size() == b.table_marker_in_headset.pose.size());
+  for (std::size_t k = 0; k < a.table_marker_in_headset.pose.size(); ++k)
+    CHECK(a.table_marker_in_headset.pose[k].isApprox(b.table_marker_in_headset.pose[k], 1e-14));
 }
 
 // A written, loadable demonstration folder for the bad-input cases to spoil.
@@ -54,6 +58,7 @@ TEST_CASE("an image-sequence demonstration without wrist poses round trips", "[r
   demo.frames.source = retarget::FrameSource::images;
   demo.frames.path = "frames";
   demo.calibration.H_CW.reset();
+  demo.table_marker_in_headset = {};
   const auto dir = test::scratch_dir("round_trip_images");
   test::write_with_placeholder_frames(dir, demo);
   const auto loaded = retarget::load_demonstration(dir);
@@ -206,4 +211,32 @@ TEST_CASE("fingertips go to the robot base by H_RW^-1 H_OW", "[retarget][demonst
       CHECK((robot.fingertip(k, f) - (H_OR * a_o).head<3>()).norm() < 1e-12);
     }
   CHECK(robot.wrist_pose[3].matrix().isApprox(H_OR * demo.fingertips.wrist_pose[3].matrix(), 1e-12));
+}
+
+TEST_CASE("a bad table marker pose names the file, the line and the quaternion", "[retarget][demonstration][bad_input]") {
+  const auto dir = good_folder("table_marker_quaternion");
+  const auto demo = test::make_demonstration();
+  const std::string t = retarget::detail::format_number(demo.table_marker_in_headset.time_s[4]);
+  std::string text = test::read_text(dir / "table_marker_headset.csv");
+  const auto at = text.find("\n" + t + ",");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, text.find('\n', at + 1) - at, "\n" + t + ",0,0,0.5,0.9,0,0,0");
+  test::write_text(dir / "table_marker_headset.csv", text);
+  require_error_with([&] { (void)retarget::load_demonstration(dir); },
+                     {"table_marker_headset.csv", "line 6", "'qw'..'qz'", "not a unit quaternion", "0.9"});
+}
+
+TEST_CASE("H_OW from the recorded table marker averages samples 5 to 19", "[retarget][demonstration]") {
+  auto demo = test::make_demonstration();
+  // Samples outside 5..19 are far off: only the range may count.
+  for (int k : {0, 1, 2, 3, 4, 20, 21}) demo.table_marker_in_headset.pose[k].translation() += Eigen::Vector3d(1, 1, 1);
+  const std::span<const Eigen::Isometry3d> range(demo.table_marker_in_headset.pose.data() + 5, 15);
+  const Eigen::Isometry3d expected = retarget::average_pose<double>(range).inverse();
+  CHECK(retarget::headset_to_world_from_table_marker(demo.table_marker_in_headset).isApprox(expected, 1e-12));
+  // The poses of the range rotate by 0.001 rad per sample about y: the mean is the middle one's rotation.
+  const Eigen::Isometry3d middle = demo.table_marker_in_headset.pose[12];
+  CHECK(Eigen::AngleAxisd(expected.rotation() * middle.rotation()).angle() < 1e-6);
+  demo.table_marker_in_headset.pose.resize(10);
+  demo.table_marker_in_headset.time_s.resize(10);
+  require_error_with([&] { (void)retarget::headset_to_world_from_table_marker(demo.table_marker_in_headset); }, {"10 samples", "[5, 20)"});
 }

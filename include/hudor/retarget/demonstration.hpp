@@ -6,6 +6,7 @@
 //   frame_timestamps.csv   frame, time_s: one row per camera frame
 //   camera.json            camera intrinsics
 //   calibration.json       the calibration in use (calibration.hpp)
+//   table_marker_headset.csv  optional: time_s, x y z qw qx qy qz of the table marker in the headset
 //   video.mp4 | frames/    the camera frames (a video file, or frames/000000.png ...)
 //
 // Fingertips are in the headset frame (metres), all times in seconds on one clock.
@@ -16,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <span>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -85,10 +87,21 @@ struct CameraFrames {
   [[nodiscard]] int size() const { return static_cast<int>(time_s.size()); }
 };
 
+/// Rigid poses over time.
+struct PoseStream {
+  std::vector<double> time_s;            ///< strictly increasing
+  std::vector<Eigen::Isometry3d> pose;   ///< one per time
+
+  [[nodiscard]] int size() const { return static_cast<int>(time_s.size()); }
+};
+
 /// Everything a demonstration folder holds, except the pixels.
 struct Demonstration {
   std::string task;  ///< free text, e.g. "card_sliding"
   FingertipStream fingertips;
+  /// Optional (empty when absent): the table marker as the headset tracked it, H_WO (world, i.e.
+  /// table marker, -> headset), from which H_OW is calibrated (headset_to_world_from_table_marker).
+  PoseStream table_marker_in_headset;
   PinchEvents pinch;
   CameraFrames frames;
   CameraIntrinsics intrinsics;
@@ -102,6 +115,7 @@ struct DemonstrationFiles {
   static constexpr const char* frame_timestamps = "frame_timestamps.csv";
   static constexpr const char* camera = "camera.json";
   static constexpr const char* calibration = "calibration.json";
+  static constexpr const char* table_marker = "table_marker_headset.csv";  ///< optional
 };
 
 /// The file name of image frame `index` (000000.png ...).
@@ -137,10 +151,34 @@ inline void check_increasing(const std::filesystem::path& file, const std::strin
   }
 }
 
-inline std::vector<int> row_numbers(std::size_t n) {
-  std::vector<int> lines(n);
-  for (std::size_t k = 0; k < n; ++k) lines[k] = static_cast<int>(k) + 2;  // one header line, then one row per entry
-  return lines;
+// The seven columns of a pose: translation (m) and unit quaternion, names with `prefix`.
+inline std::vector<std::string> pose_columns(const std::string& prefix) {
+  std::vector<std::string> columns;
+  for (const char* c : {"x", "y", "z", "qw", "qx", "qy", "qz"}) columns.push_back(prefix + c);
+  return columns;
+}
+
+// The pose in columns `index` (pose_columns order) of `row`; a quaternion off unit norm by more
+// than 1e-4 is an error, within that it is normalised.
+inline Eigen::Isometry3d read_pose(const CsvTable& table, const CsvRow& row, const std::vector<int>& index) {
+  double v[7];
+  for (int c = 0; c < 7; ++c) v[c] = table.number(row, index[static_cast<std::size_t>(c)]);
+  const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+  if (std::abs(norm - 1.0) > 1e-4)
+    fail(table.file, "line " + std::to_string(row.line) + ", columns '" + table.header[static_cast<std::size_t>(index[3])] + "'..'" +
+                         table.header[static_cast<std::size_t>(index[6])] + "': not a unit quaternion (norm " + format_number(norm) + ")");
+  Eigen::Isometry3d H = Eigen::Isometry3d::Identity();
+  H.linear() = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized().toRotationMatrix();
+  H.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return H;
+}
+
+inline void append_pose(std::string& out, const Eigen::Isometry3d& H) {
+  const Eigen::Quaterniond q(H.rotation());
+  for (double v : {H.translation().x(), H.translation().y(), H.translation().z(), q.w(), q.x(), q.y(), q.z()}) {
+    out += ',';
+    out += format_number(v);
+  }
 }
 
 inline FingertipStream read_fingertips(const std::filesystem::path& file) {
@@ -148,8 +186,7 @@ inline FingertipStream read_fingertips(const std::filesystem::path& file) {
   const std::vector<std::string> columns = fingertip_columns(false);
   std::vector<int> index;
   for (const auto& c : columns) index.push_back(table.require_column(c));
-  const std::vector<std::string> all_columns = fingertip_columns(true);
-  const std::vector<std::string> wrist_columns(all_columns.begin() + static_cast<long>(columns.size()), all_columns.end());
+  const std::vector<std::string> wrist_columns = pose_columns("wrist_");
   int wrist_present = 0;
   for (const auto& c : wrist_columns) wrist_present += table.find_column(c) >= 0 ? 1 : 0;
   if (wrist_present != 0 && wrist_present != static_cast<int>(wrist_columns.size()))
@@ -169,21 +206,37 @@ inline FingertipStream read_fingertips(const std::filesystem::path& file) {
     lines.push_back(row.line);
     stream.time_s[static_cast<std::size_t>(k)] = table.number(row, index[0]);
     for (int r = 0; r < 3 * k_num_fingertips; ++r) stream.position_m(r, k) = table.number(row, index[static_cast<std::size_t>(r) + 1]);
-    if (!wrist_index.empty()) {
-      double v[7];
-      for (int c = 0; c < 7; ++c) v[c] = table.number(row, wrist_index[static_cast<std::size_t>(c)]);
-      const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
-      if (std::abs(norm - 1.0) > 1e-4)
-        fail(file, "line " + std::to_string(row.line) + ", columns 'wrist_qw'..'wrist_qz': not a unit quaternion (norm " +
-                       format_number(norm) + ")");
-      Eigen::Isometry3d H = Eigen::Isometry3d::Identity();
-      H.linear() = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized().toRotationMatrix();
-      H.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-      stream.wrist_pose.push_back(H);
-    }
+    if (!wrist_index.empty()) stream.wrist_pose.push_back(read_pose(table, row, wrist_index));
   }
   check_increasing(file, "time_s", stream.time_s, lines);
   return stream;
+}
+
+inline PoseStream read_pose_stream(const std::filesystem::path& file) {
+  const CsvTable table = read_csv(file);
+  const int time_column = table.require_column("time_s");
+  std::vector<int> index;
+  for (const auto& c : pose_columns("")) index.push_back(table.require_column(c));
+  if (table.rows.empty()) fail(file, "no samples: the file has a header line only");
+  PoseStream stream;
+  std::vector<int> lines;
+  for (const CsvRow& row : table.rows) {
+    stream.time_s.push_back(table.number(row, time_column));
+    stream.pose.push_back(read_pose(table, row, index));
+    lines.push_back(row.line);
+  }
+  check_increasing(file, "time_s", stream.time_s, lines);
+  return stream;
+}
+
+inline std::string pose_stream_csv(const PoseStream& s) {
+  std::string out = "time_s,x,y,z,qw,qx,qy,qz\n";
+  for (int k = 0; k < s.size(); ++k) {
+    out += format_number(s.time_s[static_cast<std::size_t>(k)]);
+    append_pose(out, s.pose[static_cast<std::size_t>(k)]);
+    out += '\n';
+  }
+  return out;
 }
 
 inline std::vector<double> read_frame_timestamps(const std::filesystem::path& file) {
@@ -245,14 +298,7 @@ inline std::string fingertips_csv(const FingertipStream& s) {
       out += ',';
       out += format_number(s.position_m(r, k));
     }
-    if (s.has_wrist()) {
-      const Eigen::Isometry3d& H = s.wrist_pose[static_cast<std::size_t>(k)];
-      const Eigen::Quaterniond q(H.rotation());
-      for (double v : {H.translation().x(), H.translation().y(), H.translation().z(), q.w(), q.x(), q.y(), q.z()}) {
-        out += ',';
-        out += format_number(v);
-      }
-    }
+    if (s.has_wrist()) append_pose(out, s.wrist_pose[static_cast<std::size_t>(k)]);
     out += '\n';
   }
   return out;
@@ -345,6 +391,8 @@ inline void check_demonstration(const Demonstration& demo, const std::filesystem
   const std::filesystem::path camera_file = dir / DemonstrationFiles::camera;
   demo.intrinsics = detail::intrinsics_from_json(detail::read_json(camera_file), camera_file);
   demo.calibration = load_calibration(dir / DemonstrationFiles::calibration);
+  if (std::filesystem::exists(dir / DemonstrationFiles::table_marker))
+    demo.table_marker_in_headset = detail::read_pose_stream(dir / DemonstrationFiles::table_marker);
   detail::check_demonstration(demo, dir, true);
   return demo;
 }
@@ -400,6 +448,25 @@ inline void write_demonstration(const std::filesystem::path& dir, const Demonstr
   detail::write_text_file(dir / DemonstrationFiles::frame_timestamps, detail::frame_timestamps_csv(demo.frames));
   detail::write_text_file(dir / DemonstrationFiles::camera, detail::intrinsics_to_json(demo.intrinsics).dump(2) + "\n");
   save_calibration(dir / DemonstrationFiles::calibration, demo.calibration);
+  const std::filesystem::path marker_file = dir / DemonstrationFiles::table_marker;
+  if (demo.table_marker_in_headset.size() > 0) {
+    detail::write_text_file(marker_file, detail::pose_stream_csv(demo.table_marker_in_headset));
+  } else if (std::filesystem::exists(marker_file)) {
+    std::filesystem::remove(marker_file);  // a stale stream from an earlier write would load as this one's
+  }
+}
+
+/// H_OW from the headset's views of the table marker, samples [first, last) averaged as the
+/// reference code does (VR frames 5:20, the demonstration starting after them). Throws
+/// RetargetError when the stream has fewer than `last` samples.
+[[nodiscard]] inline Eigen::Isometry3d headset_to_world_from_table_marker(const PoseStream& H_WO, int first = 5, int last = 20) {
+  if (first < 0 || last <= first)
+    throw RetargetError("headset_to_world_from_table_marker: sample range [" + std::to_string(first) + ", " + std::to_string(last) + ") is empty");
+  if (H_WO.size() < last)
+    throw RetargetError("headset_to_world_from_table_marker: the table marker stream has " + std::to_string(H_WO.size()) +
+                        " samples, the range needs [" + std::to_string(first) + ", " + std::to_string(last) + ")");
+  return headset_to_world_from_table_marker<double>(
+      std::span<const Eigen::Isometry3d>(H_WO.pose.data() + first, static_cast<std::size_t>(last - first)));
 }
 
 /// The fingertip stream in robot-base coordinates: a_r = H_RW^-1 H_OW a_o for every sample
