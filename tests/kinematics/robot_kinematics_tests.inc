@@ -156,7 +156,8 @@ TEST_CASE(HUDOR_ROBOT_NAME ": AutoDiff derivatives of the tip positions equal th
   CHECK(worst < 1e-12);
 }
 
-TEST_CASE(HUDOR_ROBOT_NAME ": float kinematics agree with double to 1e-5") {
+TEST_CASE(HUDOR_ROBOT_NAME ": float kinematics agree with double to 1e-6") {
+  // Measured: about 2e-7 m for the JACO+Allegro, some 10 float roundings of a 1 m reach.
   double worst_p = 0.0, worst_j = 0.0;
   for (const auto& q : random_configurations(200, 11)) {
     const hudor::Configuration<Robot, float> qf = q.template cast<float>();
@@ -169,8 +170,8 @@ TEST_CASE(HUDOR_ROBOT_NAME ": float kinematics agree with double to 1e-5") {
     worst_j = std::max(worst_j, (jf.template cast<double>() - Robot::tip_jacobian(qr)).cwiseAbs().maxCoeff());
   }
   INFO("largest position difference " << worst_p << " m, Jacobian " << worst_j);
-  CHECK(worst_p < 1e-5);
-  CHECK(worst_j < 1e-5);
+  CHECK(worst_p < 1e-6);
+  CHECK(worst_j < 1e-6);
 }
 
 TEST_CASE(HUDOR_ROBOT_NAME ": dynamic-size q and outputs give the same results as fixed-size ones") {
