@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -120,6 +121,8 @@ class DrqV2 {
     dq1_ = Matrix::Zero(1, b);
     dq2_ = Matrix::Zero(1, b);
     daction_ = Matrix::Zero(a, b);
+    normals_ = Eigen::Array<Scalar, Eigen::Dynamic, 1>::Zero(a * b + 1);
+    uniforms_ = Eigen::Array<Scalar, Eigen::Dynamic, 1>::Zero(a * b + 1);
   }
 
   [[nodiscard]] const DrqV2Config& config() const { return config_; }
@@ -385,11 +388,29 @@ class DrqV2 {
   void noisy_action(const Mu& mu, Out&& out, Rng& rng) {
     const auto std = static_cast<Scalar>(schedule_(step_));
     const auto clip = static_cast<Scalar>(config_.stddev_clip);
+    draw_normals(rng, mu.size());
+    Eigen::Index k = 0;
     for (Eigen::Index j = 0; j < mu.cols(); ++j)
-      for (Eigen::Index i = 0; i < mu.rows(); ++i) {
-        const Scalar eps = std::clamp(std * static_cast<Scalar>(rng.normal()), -clip, clip);
+      for (Eigen::Index i = 0; i < mu.rows(); ++i, ++k) {
+        const Scalar eps = std::clamp(std * normals_[k], -clip, clip);
         out(i, j) = clamp_action(mu(i, j) + eps) * mask_[i];
       }
+  }
+
+  /// normals_[0, n) <- standard normals by Box-Muller on whole arrays, so that Eigen vectorises
+  /// log, sqrt, sin and cos (one draw per coefficient was 15% of an update). Deterministic for a
+  /// given build; the values differ from n calls of Rng::normal().
+  void draw_normals(Rng& rng, Eigen::Index n) {
+    const Eigen::Index m = (n + 1) / 2;
+    auto u1 = uniforms_.head(m);
+    auto u2 = uniforms_.segment(m, m);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      u1[i] = Scalar(1) - static_cast<Scalar>(rng.next_u64() >> 40) * Scalar(0x1.0p-24);  // (0, 1]
+      u2[i] = static_cast<Scalar>(rng.next_u64() >> 40) * Scalar(0x1.0p-24 * 2 * std::numbers::pi);
+    }
+    u1 = (Scalar(-2) * u1.log()).sqrt();
+    normals_.head(m) = u1 * u2.cos();
+    normals_.segment(m, m) = u1 * u2.sin();
   }
 
   DrqV2Config config_;
@@ -418,6 +439,8 @@ class DrqV2 {
   Matrix dq1_;
   Matrix dq2_;
   Matrix daction_;
+  Eigen::Array<Scalar, Eigen::Dynamic, 1> normals_;   ///< action noise of one minibatch
+  Eigen::Array<Scalar, Eigen::Dynamic, 1> uniforms_;  ///< its Box-Muller inputs
 };
 
 }  // namespace hudor::policy
