@@ -153,3 +153,34 @@ TEST_CASE("reading a missing or non-video file is an error naming it", "[trackin
   CHECK_THROWS_WITH(read_video(not_video), Catch::Contains("hudor_test_not_a_video.mp4"));
   std::filesystem::remove(not_video);
 }
+
+namespace {
+
+// A stand-in for a prompt-driven model: knows one word and answers with the HSV segmentation.
+struct OneWordSegmenter {
+  int calls = 0;
+  cv::Mat segment(const cv::Mat& bgr_frame, std::string_view prompt) {
+    ++calls;
+    if (prompt != "orange disc") throw TrackingError("OneWordSegmenter: unknown prompt '" + std::string(prompt) + "'");
+    return HsvSegmenter(k_orange).segment(bgr_frame);
+  }
+};
+
+template <ObjectSegmenter S>
+cv::Mat first_frame_mask(S& segmenter, const cv::Mat& frame) {
+  return segmenter.segment(frame);
+}
+
+}  // namespace
+
+TEST_CASE("a prompt-driven segmenter with its prompt bound serves as an object segmenter", "[tracking][mask]") {
+  static_assert(PromptSegmenter<OneWordSegmenter>);
+  static_assert(!ObjectSegmenter<OneWordSegmenter>);
+  static_assert(ObjectSegmenter<Prompted<OneWordSegmenter>>);
+  Prompted<OneWordSegmenter> segmenter(OneWordSegmenter{}, "orange disc");
+  const cv::Mat frame = coloured_frame();
+  const cv::Mat mask = first_frame_mask(segmenter, frame);
+  CHECK(cv::countNonZero(mask != HsvSegmenter(k_orange).segment(frame)) == 0);
+  Prompted<OneWordSegmenter> unknown(OneWordSegmenter{}, "blue box");
+  CHECK_THROWS_WITH(first_frame_mask(unknown, frame), Catch::Contains("blue box"));
+}

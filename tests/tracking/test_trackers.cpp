@@ -212,6 +212,19 @@ TEST_CASE("trackers reject query points outside the frame and frames of another 
   queries << std::nanf(""), 10;
   RigidObjectTracker rigid;
   CHECK_THROWS_AS(rigid.initialize(frame, queries), TrackingError);
+  CHECK_THROWS_WITH(rigid.initialize(frame, Eigen::Matrix2Xf(2, 0)), Catch::Contains("N = 0"));
+}
+
+TEST_CASE("tracker options out of range are refused, naming the field", "[tracking][errors]") {
+  LucasKanadeOptions lk;
+  lk.window_px = 1;
+  CHECK_THROWS_WITH(LucasKanadeTracker(lk), Catch::Contains("window_px"));
+  RigidTrackerOptions rigid;
+  rigid.min_points = 1;
+  CHECK_THROWS_WITH(RigidObjectTracker(rigid), Catch::Contains("min_points"));
+  rigid = {};
+  rigid.lucas_kanade.forward_backward_limit_px = 0;
+  CHECK_THROWS_WITH(RigidObjectTracker(rigid), Catch::Contains("forward_backward_limit_px"));
 }
 
 TEST_CASE("tracks-file tracker serves the precomputed tracks frame by frame", "[tracking][file]") {

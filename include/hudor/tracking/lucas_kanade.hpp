@@ -1,7 +1,8 @@
 #pragma once
 // Pyramidal Lucas-Kanade (OpenCV's calcOpticalFlowPyrLK) with a forward-backward check: a point is
 // tracked from the previous frame to this one and back, and stays visible only when it returns
-// within forward_backward_limit_px of where it started. A point that fails once is lost for good:
+// within forward_backward_limit_px of where it started and its patch still looks as it did (a
+// patch replaced or covered in one step fails). A point that fails once is lost for good:
 // it keeps its last position, is marked invisible, and is never re-seeded elsewhere (the rigid
 // tracker in rigid_tracker.hpp is the one that re-acquires points).
 
@@ -42,6 +43,22 @@ struct LucasKanadeOptions {
 
 namespace internal {
 
+inline void check_options(const LucasKanadeOptions& o) {
+  const auto bad = [](const std::string& field, double value) {
+    throw TrackingError("LucasKanadeOptions: field '" + field + "' = " + std::to_string(value) + " is out of range");
+  };
+  if (o.window_px < 3) bad("window_px", o.window_px);
+  if (o.pyramid_levels < 0) bad("pyramid_levels", o.pyramid_levels);
+  if (o.max_iterations < 1) bad("max_iterations", o.max_iterations);
+  if (!(o.epsilon_px > 0)) bad("epsilon_px", o.epsilon_px);
+  if (!(o.min_eigen_threshold >= 0)) bad("min_eigen_threshold", o.min_eigen_threshold);
+  if (!(o.forward_backward_limit_px > 0)) bad("forward_backward_limit_px", o.forward_backward_limit_px);
+  if (o.patch_px < 3) bad("patch_px", o.patch_px);
+  if (!(o.min_patch_correlation <= 1)) bad("min_patch_correlation", o.min_patch_correlation);
+  if (!(o.flat_patch_std >= 0)) bad("flat_patch_std", o.flat_patch_std);
+  if (!(o.max_patch_difference >= 0)) bad("max_patch_difference", o.max_patch_difference);
+}
+
 inline void check_frame(const cv::Mat& frame, const cv::Size& expected, const char* who) {
   if (frame.empty() || frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
     throw TrackingError(std::string(who) + ": frames must be non-empty 8-bit grey or BGR images");
@@ -52,6 +69,7 @@ inline void check_frame(const cv::Mat& frame, const cv::Size& expected, const ch
 }
 
 inline void check_queries(const Eigen::Ref<const Eigen::Matrix2Xf>& queries_px, const cv::Size& size, const char* who) {
+  if (queries_px.cols() == 0) throw TrackingError(std::string(who) + ": no query points (N = 0)");
   for (Eigen::Index n = 0; n < queries_px.cols(); ++n) {
     const float x = queries_px(0, n), y = queries_px(1, n);
     if (!std::isfinite(x) || !std::isfinite(y) || x < 0 || y < 0 || x > size.width - 1 || y > size.height - 1)
@@ -163,7 +181,8 @@ class LucasKanadeTracker {
  public:
   using Frame = cv::Mat;
 
-  explicit LucasKanadeTracker(LucasKanadeOptions options = {}) : options_(options) {}
+  /// Throws TrackingError naming the first option out of range.
+  explicit LucasKanadeTracker(LucasKanadeOptions options = {}) : options_(options) { internal::check_options(options_); }
 
   /// Starts on the first frame from query points (pixels, 2 x N, inside the frame), all visible.
   void initialize(const cv::Mat& first_frame, const Eigen::Ref<const Eigen::Matrix2Xf>& queries_px) {

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -29,6 +30,25 @@ namespace hudor::tracking {
 template <class S>
 concept ObjectSegmenter = requires(S& segmenter, const cv::Mat& bgr_frame) {
   { segmenter.segment(bgr_frame) } -> std::convertible_to<cv::Mat>;
+};
+
+/// A segmenter driven by a text prompt (Lang-SAM's "orange card"): segment(frame, prompt).
+template <class S>
+concept PromptSegmenter = requires(S& segmenter, const cv::Mat& bgr_frame, std::string_view prompt) {
+  { segmenter.segment(bgr_frame, prompt) } -> std::convertible_to<cv::Mat>;
+};
+
+/// A PromptSegmenter with its prompt bound: an ObjectSegmenter wherever one is expected.
+template <PromptSegmenter S>
+class Prompted {
+ public:
+  Prompted(S segmenter, std::string prompt) : segmenter_(std::move(segmenter)), prompt_(std::move(prompt)) {}
+  [[nodiscard]] cv::Mat segment(const cv::Mat& bgr_frame) { return segmenter_.segment(bgr_frame, prompt_); }
+  [[nodiscard]] const std::string& prompt() const { return prompt_; }
+
+ private:
+  S segmenter_;
+  std::string prompt_;
 };
 
 /// An HSV box in OpenCV's ranges: H in [0, 180], S and V in [0, 255], bounds inclusive. When

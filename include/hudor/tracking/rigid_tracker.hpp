@@ -2,7 +2,7 @@
 // A tracker for a rigid object under occlusion (the normal case: the robot's hand covers the object
 // it pushes). Each frame:
 //  1. the points still followed are tracked by Lucas-Kanade with the forward-backward and patch
-//     checks, starting from where the last frame's motion would take them;
+//     checks, starting from a constant-velocity prediction;
 //  2. the object's image motion over a short window (from window_frames back to now; similarity or
 //     homography) is fitted with RANSAC to the points that passed; its inliers are the visible
 //     points, at their measured positions. A short window keeps the model adequate when the object
@@ -20,6 +20,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -32,7 +33,7 @@
 
 namespace hudor::tracking {
 
-/// The object's image motion between two frames, fitted to the visible points.
+/// The object's image motion over the window, fitted to the visible points.
 enum class MotionModel {
   similarity,  ///< rotation, uniform scale, translation (4 dof): a card moving on a table
   homography,  ///< 8 dof: a planar face seen in perspective; needs more points
@@ -61,7 +62,19 @@ class RigidObjectTracker {
  public:
   using Frame = cv::Mat;
 
-  explicit RigidObjectTracker(RigidTrackerOptions options = {}) : options_(options) {}
+  /// Throws TrackingError naming the first option out of range.
+  explicit RigidObjectTracker(RigidTrackerOptions options = {}) : options_(options) {
+    internal::check_options(options_.lucas_kanade);
+    const auto bad = [](const std::string& field, double value) {
+      throw TrackingError("RigidTrackerOptions: field '" + field + "' = " + std::to_string(value) + " is out of range");
+    };
+    if (options_.window_frames < 1) bad("window_frames", options_.window_frames);
+    if (!(options_.ransac_threshold_px > 0)) bad("ransac_threshold_px", options_.ransac_threshold_px);
+    if (options_.min_points < 2) bad("min_points", options_.min_points);
+    if (options_.reacquire_limit_px < 0) bad("reacquire_limit_px", options_.reacquire_limit_px);
+    if (options_.search_radius_px < 0) bad("search_radius_px", options_.search_radius_px);
+    if (!(options_.min_reacquire_correlation <= 1)) bad("min_reacquire_correlation", options_.min_reacquire_correlation);
+  }
 
   /// Starts on the first frame from query points on the object (pixels, 2 x N), all visible.
   void initialize(const cv::Mat& first_frame, const Eigen::Ref<const Eigen::Matrix2Xf>& queries_px) {
