@@ -67,12 +67,11 @@ namespace internal {
 
 template <class Scalar, class DerivedC>
 void rebuild_kernel(SinkhornWorkspace<Scalar>& w, const Eigen::MatrixBase<DerivedC>& cost, Scalar eps) {
-  w.kernel = ((w.alpha.replicate(1, cost.cols()) + w.beta.transpose().replicate(cost.rows(), 1) -
-               cost.template cast<Scalar>()) /
-              eps)
-                 .array()
-                 .exp()
-                 .matrix();
+  // Column by column: contiguous arrays, so Eigen's vectorised exp applies.
+  const Scalar inv_eps = Scalar(1) / eps;
+  for (Eigen::Index j = 0; j < cost.cols(); ++j)
+    w.kernel.col(j).array() =
+        ((w.alpha.array() + w.beta(j) - cost.col(j).template cast<Scalar>().array()) * inv_eps).exp();
 }
 
 // Moves u~, v~ into the log potentials (u~ = v~ = 1); the caller rebuilds the kernel.
