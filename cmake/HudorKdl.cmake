@@ -1,6 +1,7 @@
 # orocos-kdl and kdl_parser, the reference kinematics of the tests and benchmarks.
 # kdl_parser's CMake config drags in catkin/ament Python, so it is found as a plain library.
 if(TARGET hudor_kdl_reference)
+  set(HUDOR_HAVE_KDL TRUE)
   return()
 endif()
 find_package(orocos_kdl QUIET)
