@@ -8,23 +8,14 @@
 
 #include "hudor/reward/features.hpp"
 #include "hudor/reward/ot_rewards.hpp"
-#include "hudor/tracking/npy.hpp"
-#include "hudor_test_support.hpp"
+#include "reward_fixtures.hpp"
 
 using hudor::reward::Image;
 using hudor::tracking::PointTracksd;
 
 namespace {
 
-Eigen::MatrixXd load(const std::string& name) {
-  const auto array = hudor::tracking::npy::read(hudor::test::source_dir() / "tests/reward/fixtures" / name);
-  const auto rows = array.shape.at(0);
-  const auto cols = array.shape.size() > 1 ? array.shape[1] : 1;
-  Eigen::MatrixXd m(rows, cols);
-  for (Eigen::Index i = 0; i < rows; ++i)
-    for (Eigen::Index j = 0; j < cols; ++j) m(i, j) = array.value(i * cols + j);
-  return m;
-}
+Eigen::MatrixXd load(const std::string& name) { return hudor::test::load_reward_fixture(name); }
 
 // N points spread over a 64 x 64 px square at (200, 150), moved by shift(t) in frame t.
 template <class Shift>

@@ -6,8 +6,7 @@
 #include <string>
 
 #include "hudor/reward/sinkhorn.hpp"
-#include "hudor/tracking/npy.hpp"
-#include "hudor_test_support.hpp"
+#include "reward_fixtures.hpp"
 
 using hudor::reward::Cost;
 using hudor::reward::RewardError;
@@ -17,16 +16,7 @@ using hudor::reward::SinkhornResult;
 
 namespace {
 
-// A float64 fixture as a matrix (1-D arrays become a column).
-Eigen::MatrixXd load(const std::string& name) {
-  const auto array = hudor::tracking::npy::read(hudor::test::source_dir() / "tests/reward/fixtures" / name);
-  const auto rows = array.shape.at(0);
-  const auto cols = array.shape.size() > 1 ? array.shape[1] : 1;
-  Eigen::MatrixXd m(rows, cols);
-  for (Eigen::Index i = 0; i < rows; ++i)
-    for (Eigen::Index j = 0; j < cols; ++j) m(i, j) = array.value(i * cols + j);
-  return m;
-}
+Eigen::MatrixXd load(const std::string& name) { return hudor::test::load_reward_fixture(name); }
 
 Eigen::MatrixXd random_matrix(int rows, int cols, unsigned seed) {
   std::mt19937 rng(seed);

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "hudor/tracking/tracks_io.hpp"
-#include "hudor_test_support.hpp"
+#include "reward_fixtures.hpp"
 
 namespace fs = std::filesystem;
 using hudor::tracking::PointTracksd;
@@ -18,7 +18,7 @@ using hudor::tracking::visibility_path;
 
 namespace {
 
-fs::path fixture(const std::string& name) { return hudor::test::source_dir() / "tests/reward/fixtures" / name; }
+fs::path fixture(const std::string& name) { return hudor::test::reward_fixture(name); }
 
 // The positions and visibility make_fixtures.py writes.
 double known_x(int t, int n) { return 10.0 * t + n + 0.25; }
