@@ -4,8 +4,8 @@
 //   rot_t = (1/K) sum_n (p_t^n - c_t) x (p_1^n - c_1),   a x b = a_x b_y - a_y b_x,
 // where only the K points visible in both frame t and frame 1 count, and c_t, c_1 are the centroids
 // of those same points (so a point vanishing behind the hand does not move the centroid). For a
-// rigid rotation by theta (counter-clockwise in the x-right, y-down image, i.e. clockwise on screen)
-// about the centroid, rot_t = -sin(theta) * mean |p_1 - c_1|^2: it is not an angle.
+// rigid rotation about the centroid by theta, measured from +x towards +y (clockwise on screen, as
+// y points down), rot_t = -sin(theta) * mean |p_1 - c_1|^2 (px^2): it is not an angle.
 
 #include <algorithm>
 #include <bit>
