@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <hudor/reward/object_motion.hpp>
 #include <hudor/reward/object_rewards.hpp>
@@ -49,6 +50,14 @@ const TrackedVideo& tracked(const char* relative) {
   return cache.emplace(relative, std::move(v)).first->second;
 }
 
+// Only the first frame, for the mask tests.
+cv::Mat first_frame(const char* relative) {
+  cv::VideoCapture capture((hudor::test::shared_dir() / relative).string());
+  cv::Mat frame;
+  REQUIRE(capture.read(frame));
+  return frame;
+}
+
 double visible_fraction(const PointTracksf& tracks, int t) {
   return static_cast<double>(tracks.visible.row(t).count()) / tracks.num_points();
 }
@@ -85,12 +94,12 @@ void check_card_mask(const cv::Mat& mask) {
 
 TEST_CASE("the orange card is found by the colour mask in the first frame of the human video", "[tracking][real]") {
   HUDOR_REQUIRE_SHARED(k_human);
-  check_card_mask(tracked(k_human).mask);
+  check_card_mask(HsvSegmenter(k_orange_card).segment(first_frame(k_human)));
 }
 
 TEST_CASE("the orange card is found by the colour mask in the first frame of the robot video", "[tracking][real]") {
   HUDOR_REQUIRE_SHARED(k_robot);
-  check_card_mask(tracked(k_robot).mask);
+  check_card_mask(HsvSegmenter(k_orange_card).segment(first_frame(k_robot)));
 }
 
 TEST_CASE("human video: the lifted card's centroid rises with most points visible throughout", "[tracking][real]") {

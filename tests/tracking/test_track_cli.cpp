@@ -90,16 +90,13 @@ TEST_CASE("hudor-track writes tracks, visibility and a contact sheet at 5 Hz", "
 }
 
 TEST_CASE("hudor-track rejects bad arguments with one line naming them", "[tracking][cli]") {
+  // Each run loads OpenCV's ~250 shared libraries: a few representative cases, the parsers
+  // themselves are tested in-process (test_masks.cpp).
   check_one_line_error(track("--bogus 1"), "--bogus");
   check_one_line_error(track("--video v.mp4 --out t.npy"), "--mask and --hsv");
-  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4 --out t.npy"), "--hsv");
   check_one_line_error(track("--video v.mp4 --hsv 0,120,100:200,255,255 --out t.npy"), "H = 200");
   check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --grid 0 --out t.npy"), "--grid '0'");
-  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --rate fast --out t.npy"), "--rate 'fast'");
-  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --out t.txt"), "t.txt");
   check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --out /nonexistent_dir/t.npy"), "/nonexistent_dir");
-  check_one_line_error(track("--video v.mp4 --hsv 0,1,2:3,4,5 --grid 5 --points 5 --out t.npy"), "--grid and --points");
-  check_one_line_error(track("--video"), "--video");
 }
 
 TEST_CASE("hudor-track names a missing or unreadable video or mask file", "[tracking][cli]") {
@@ -110,7 +107,6 @@ TEST_CASE("hudor-track names a missing or unreadable video or mask file", "[trac
   check_one_line_error(track("--video " + quoted(not_video) + " --hsv 0,1,2:3,4,5" + out), "not_a_video.mp4");
   if (fs::exists(hudor::test::shared_dir() / k_human)) {
     check_one_line_error(track("--video " + human_video() + " --mask /nonexistent/mask.png" + out), "/nonexistent/mask.png");
-    check_one_line_error(track("--video " + human_video() + " --hsv 0,0,0:0,0,0" + out), "no pixel");
     check_one_line_error(track("--video " + human_video() + " --hsv 0,120,100:12,255,255 --rate 30" + out), "30 Hz");
   }
   fs::remove_all(scratch());
