@@ -178,6 +178,13 @@ TEST_CASE("manifest fields of the wrong type or value are named", "[retarget][de
   const auto dir2 = good_folder("manifest_units");
   edit_file(dir2 / "demonstration.json", "\"length_unit\": \"m\"", "\"length_unit\": \"mm\"");
   require_error_with([&] { (void)retarget::load_demonstration(dir2); }, {"demonstration.json", "length_unit", "\"mm\""});
+  auto images = test::make_demonstration(90, false);
+  images.frames.source = retarget::FrameSource::images;
+  images.frames.path = "frames";
+  const auto dir4 = test::scratch_dir("manifest_extension");
+  test::write_with_placeholder_frames(dir4, images);
+  edit_file(dir4 / "demonstration.json", "\"extension\": \".png\"", "\"extension\": \"png\"");
+  require_error_with([&] { (void)retarget::load_demonstration(dir4); }, {"demonstration.json", "frames.extension", "\"png\""});
   const auto dir3 = good_folder("manifest_json");
   edit_file(dir3 / "demonstration.json", "{", "{{");
   require_error_with([&] { (void)retarget::load_demonstration(dir3); }, {"demonstration.json", "invalid JSON"});

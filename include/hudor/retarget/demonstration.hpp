@@ -382,6 +382,9 @@ inline void check_demonstration(const Demonstration& demo, const std::filesystem
     demo.frames.source = FrameSource::images;
     demo.frames.path = reader.string(frames, "frames", "folder");
     demo.frames.image_extension = reader.string(frames, "frames", "extension");
+    if (demo.frames.image_extension.size() < 2 || demo.frames.image_extension.front() != '.')
+      detail::fail(manifest_file, "field 'frames.extension': expected a file extension such as \".png\", got \"" +
+                                      demo.frames.image_extension + "\"");
   } else {
     detail::fail(manifest_file, "field 'frames.source': expected \"video\" or \"images\", got \"" + source + "\"");
   }
