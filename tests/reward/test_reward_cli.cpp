@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -41,7 +42,8 @@ Run run(const std::string& arguments) {
 }
 
 fs::path dir() {
-  const auto d = fs::temp_directory_path() / "hudor_test_reward_cli";
+  // One directory per process: ctest runs test cases (and other build trees) in parallel.
+  const auto d = fs::temp_directory_path() / ("hudor_test_reward_cli_" + std::to_string(getpid()));
   fs::create_directories(d);
   return d;
 }

@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -49,7 +51,8 @@ std::string read_error(const std::string& name) {
 }
 
 fs::path temp_file(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / "hudor_test_tracks_io";
+  // One directory per process: ctest runs test cases (and other build trees) in parallel.
+  const auto dir = fs::temp_directory_path() / ("hudor_test_tracks_io_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir / name;
 }
