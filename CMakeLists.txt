@@ -26,6 +26,12 @@ target_include_directories(hudor INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(hudor INTERFACE cxx_std_20)
 target_link_libraries(hudor INTERFACE Eigen3::Eigen)
+# JSON files (calibrations, demonstrations, tasks, sessions) are read with nlohmann-json, header-only.
+# Only the headers that read those files include it: a user of the rewards alone needs Eigen alone.
+find_package(nlohmann_json 3 QUIET)
+if(nlohmann_json_FOUND)
+  target_link_libraries(hudor INTERFACE nlohmann_json::nlohmann_json)
+endif()
 set(hudor_export_targets hudor)
 
 # Components with heavy dependencies: created only when their package is found.
@@ -57,7 +63,7 @@ if(mujoco_FOUND)
   list(APPEND hudor_export_targets hudor_mujoco)
 endif()
 
-message(STATUS "hudor components: collision=${fcl_FOUND} vision=${OpenCV_FOUND} mujoco=${mujoco_FOUND}")
+message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} mujoco=${mujoco_FOUND}")
 
 # Warning flags for the project's own executables (never pushed onto users).
 add_library(hudor_warnings INTERFACE)

@@ -56,9 +56,18 @@ class MujocoEnvironment {
     if (!(options.frame_period_s > 0.0)) throw SimError("MujocoEnvOptions: frame_period_s = " + internal::fmt(options.frame_period_s));
     steps_per_control_ = static_cast<int>(std::lround(options.control_period_s / options.scene.timestep_s));
     for (int t = 0; t < Robot::num_tips; ++t) tip_bodies_.push_back(scene_.body_id(std::string(Robot::tip_names[static_cast<std::size_t>(t)])));
-    Configuration<Robot> q_home;
-    for (int i = 0; i < Robot::dof; ++i) q_home[i] = default_home(i);
-    reset({q_home, {}});
+    reset({default_home_configuration(), {}});
+  }
+
+  /// The middle of each joint's range, 0 for unlimited joints (for the JACO: the arm upright).
+  [[nodiscard]] static Configuration<Robot> default_home_configuration() {
+    Configuration<Robot> q;
+    for (int i = 0; i < Robot::dof; ++i) {
+      const double lo = Robot::lower_limits[static_cast<std::size_t>(i)];
+      const double hi = Robot::upper_limits[static_cast<std::size_t>(i)];
+      q[i] = std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
+    }
+    return q;
   }
 
   /// Puts the robot at q_home (at rest, targets q_home) and the named free objects at their poses;
@@ -71,7 +80,6 @@ class MujocoEnvironment {
     scene_.forward();
     take_snapshot();
     next_frame_s_ = options_.frame_period_s;
-    rendered_stamp_s_ = -1.0;
     return observe();
   }
 
@@ -105,6 +113,12 @@ class MujocoEnvironment {
     }
     return frame_;
   }
+  /// After the scene was changed outside the physics (e.g. mocap bodies moved): recomputes the
+  /// kinematics and makes the current state the latest frame.
+  void refresh_frame() {
+    scene_.forward();
+    take_snapshot();
+  }
   /// Renders the current state (not a frame instant) into image.
   void render_now(env::RgbImage& image) { render_snapshot(current_state(), image); }
 
@@ -131,19 +145,16 @@ class MujocoEnvironment {
     std::vector<mjtNum> mocap_quat;
   };
 
-  // The middle of the joint's range, 0 for unlimited joints.
-  static double default_home(int i) {
-    const double lo = Robot::lower_limits[static_cast<std::size_t>(i)];
-    const double hi = Robot::upper_limits[static_cast<std::size_t>(i)];
-    return std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
-  }
   [[nodiscard]] Snapshot current_state() const {
     const mjModel* m = scene_.model();
     const mjData* d = scene_.data();
     return {d->time, std::vector<mjtNum>(d->qpos, d->qpos + m->nq), std::vector<mjtNum>(d->mocap_pos, d->mocap_pos + 3 * m->nmocap),
             std::vector<mjtNum>(d->mocap_quat, d->mocap_quat + 4 * m->nmocap)};
   }
-  void take_snapshot() { snapshot_ = current_state(); }  // only the latest frame is ever served
+  void take_snapshot() {  // only the latest frame is ever served
+    snapshot_ = current_state();
+    rendered_stamp_s_ = -1.0;
+  }
   void render_snapshot(const Snapshot& snap, env::RgbImage& image) {
     mjModel* m = scene_.model();
     if (!render_data_) render_data_.reset(mj_makeData(m));

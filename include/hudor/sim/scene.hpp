@@ -32,8 +32,9 @@ namespace hudor::sim {
 
 /// A fixed camera looking at a point; the image is width x height with square pixels.
 struct CameraSpec {
-  Eigen::Vector3d position_m{0.42, -0.42, 0.55};
-  Eigen::Vector3d look_at_m{0.0, 0.0, 0.0};
+  // Facing the robot across the table from the person's side: the image's right is world +y.
+  Eigen::Vector3d position_m{0.55, 0.0, 0.6};
+  Eigen::Vector3d look_at_m{-0.05, 0.0, 0.0};
   double fovy_deg = 45.0;
   int width = 480;
   int height = 480;
@@ -61,6 +62,7 @@ struct SceneContent {
   std::string asset_xml;      // inside <asset>
   std::string worldbody_xml;  // inside <worldbody>
   std::string contact_xml;    // inside <contact> (excludes, pairs)
+  std::string equality_xml;   // inside <equality> (welds, e.g. the human hand's)
   std::vector<std::string> free_bodies;  // bodies with a free joint that reset() may place
 };
 
@@ -71,9 +73,10 @@ struct SceneOptions {
   TableSpec table;
   CameraSpec camera;
   ArucoMarkerSpec marker;
-  Eigen::Vector2d marker_xy_m{0.16, 0.22};  // centre on the table top
+  Eigen::Vector2d marker_xy_m{0.2, -0.2};  // centre on the table top (the image's bottom left)
   double marker_yaw_rad = 0.0;
   double timestep_s = 0.002;
+  double impratio = 10.0;  // frictional-to-normal impedance: firm (non-creeping) friction, for grasps
   double damping_ratio = 1.0;  // of each actuated joint about the home configuration
   Eigen::Vector4d robot_rgba{0.22, 0.22, 0.25, 1.0};
 
@@ -193,7 +196,7 @@ inline std::filesystem::path write_scene_xml(const SceneOptions& options, const 
   std::ostringstream xml;
   xml << "<mujoco model=\"hudor_scene\">\n"
       << "  <include file=\"robot.xml\"/>\n"
-      << "  <option timestep=\"" << fmt(options.timestep_s) << "\" integrator=\"implicit\" cone=\"elliptic\"/>\n"
+      << "  <option timestep=\"" << fmt(options.timestep_s) << "\" integrator=\"implicit\" cone=\"elliptic\" impratio=\"" << fmt(options.impratio) << "\"/>\n"
       << "  <visual>\n"
       << "    <global offwidth=\"" << cam.width << "\" offheight=\"" << cam.height << "\"/>\n"
       << "    <quality shadowsize=\"0\" offsamples=\"0\"/>\n"
@@ -219,6 +222,7 @@ inline std::filesystem::path write_scene_xml(const SceneOptions& options, const 
       << fmt(cam.fovy_deg) << "\"/>\n"
       << content.worldbody_xml << "  </worldbody>\n";
   if (!content.contact_xml.empty()) xml << "  <contact>\n" << content.contact_xml << "  </contact>\n";
+  if (!content.equality_xml.empty()) xml << "  <equality>\n" << content.equality_xml << "  </equality>\n";
   xml << "  <actuator>\n";
   for (const ActuatorSpec& a : actuators)
     xml << "    <position name=\"" << a.joint << "\" joint=\"" << a.joint << "\" kp=\"" << fmt(a.kp)

@@ -1,0 +1,70 @@
+// hudor-make-demo --task NAME --out DIR [--seed S] [--tasks DIR] [--robot URDF]
+// Simulates a person demonstrating a task (MuJoCo scene of the JACO + Allegro set-up), writes the
+// demonstration to DIR in the project's format, and prints {"task", "success", "measure"}.
+
+#include <cstdint>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/sim/human_demo.hpp"
+
+namespace {
+
+[[noreturn]] void usage(const std::string& message) {
+  std::cerr << "hudor-make-demo: " << message
+            << "\nusage: hudor-make-demo --task bread_picking|card_sliding|music_box_opening|paper_sliding --out DIR [--seed S]"
+               " [--tasks DIR] [--robot URDF]\n";
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string task;
+  std::filesystem::path out;
+  std::uint64_t seed = 0;
+  std::filesystem::path tasks_dir = std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks";
+  std::filesystem::path robot = std::filesystem::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) usage("option " + arg + " needs a value");
+    const std::string value = argv[++i];
+    if (arg == "--task") {
+      task = value;
+    } else if (arg == "--out") {
+      out = value;
+    } else if (arg == "--seed") {
+      try {
+        std::size_t used = 0;
+        seed = std::stoull(value, &used);
+        if (used != value.size()) throw std::invalid_argument(value);
+      } catch (const std::exception&) {
+        usage("--seed '" + value + "' is not a non-negative integer");
+      }
+    } else if (arg == "--tasks") {
+      tasks_dir = value;
+    } else if (arg == "--robot") {
+      robot = value;
+    } else {
+      usage("unknown option " + arg);
+    }
+  }
+  if (task.empty()) usage("--task is required");
+  if (out.empty()) usage("--out is required");
+  bool known = false;
+  for (const char* name : hudor::sim::k_task_names) known = known || task == name;
+  if (!known) usage("unknown task '" + task + "'");
+  try {
+    const auto description = hudor::sim::load_task_description(tasks_dir / (task + ".json"));
+    const auto run = hudor::sim::make_human_demonstration<hudor::robots::JacoAllegro>(description, robot, out, seed);
+    std::cout << nlohmann::json{{"task", task}, {"success", run.result.success}, {"measure", run.result.measure}}.dump() << "\n";
+    return 0;
+  } catch (const hudor::Error& e) {
+    std::cerr << "hudor-make-demo: " << e.what() << "\n";
+    return 1;
+  }
+}

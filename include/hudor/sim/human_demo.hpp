@@ -1,0 +1,204 @@
+#pragma once
+// Simulated human demonstrations: the scripted hand (human_hand.hpp) performs a task in its
+// MuJoCo scene while the robot stays parked; the headset records the fingertips in its own frame
+// (bias and noise, ~60 Hz), the camera films at its own rate, and the result is saved in the
+// project's demonstration format (docs/demonstration_format.md) with its calibration, whose world
+// frame is the table marker's. simulation.json beside it keeps the ground truth (true H_OW, the
+// drawn errors, the object's trajectory and the success measure) for tests and diagnosis.
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "hudor/retarget/demonstration.hpp"
+#include "hudor/sim/human_hand.hpp"
+#include "hudor/sim/mujoco_env.hpp"
+#include "hudor/sim/tasks.hpp"
+
+namespace hudor::sim {
+
+struct HumanDemoOptions {
+  HumanHandSpec hand;
+  HeadsetModel headset;
+  std::uint64_t seed = 0;  // draws the object's start and the headset errors
+};
+
+/// One simulated demonstration, in memory.
+struct HumanDemoRun {
+  SuccessResult result;
+  retarget::Demonstration demonstration;  // frames: images under frames/
+  std::vector<env::RgbImage> frames;
+  TaskTrace trace;  // one state per frame
+  Eigen::Matrix<double, 12, Eigen::Dynamic> fingertips_world_true;  // the true fingertips at each headset sample
+  HeadsetErrors headset_errors;
+  Eigen::Isometry3d H_OW_true = Eigen::Isometry3d::Identity();  // headset -> table marker frame
+  Eigen::Isometry3d H_MW = Eigen::Isometry3d::Identity();       // table marker -> simulator world
+  std::vector<env::ObjectPose> initial_objects;                 // simulator world
+};
+
+/// The environment options of a task's scene: the given base options with the task's content.
+template <RobotModel Robot>
+[[nodiscard]] MujocoEnvironment<Robot> make_task_environment(const SimTask& task, const MujocoEnvOptions& options,
+                                                             const HumanHandSpec& hand = {}) {
+  return MujocoEnvironment<Robot>(options, task.scene_content(hand));
+}
+
+/// Runs the task's scripted human demonstration in env (built with the task's scene content).
+template <RobotModel Robot>
+[[nodiscard]] HumanDemoRun run_human_demonstration(MujocoEnvironment<Robot>& env, const SimTask& task, const HumanDemoOptions& options) {
+  std::mt19937_64 rng(options.seed);
+  HumanDemoRun run;
+  run.initial_objects = task.sample_initial_objects(rng);
+  run.headset_errors = HeadsetErrors::draw(options.headset, rng);
+  run.H_MW = env.scene().marker_pose();
+  const Eigen::Isometry3d H_WM = run.H_MW.inverse();
+  run.H_OW_true = H_WM * options.headset.H_OW;
+
+  env.reset({MujocoEnvironment<Robot>::default_home_configuration(), run.initial_objects});  // the robot parked
+  MujocoScene& scene = env.scene();
+  const FingertipKeyframes script = task.human_script(scene);
+  set_human_fingertips(scene.model(), scene.data(), script.at(0.0));
+  env.refresh_frame();
+
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Eigen::Isometry3d H_WO = options.headset.H_OW.inverse();  // world -> headset (true)
+  std::vector<double> sample_times;
+  std::vector<Eigen::Matrix<double, 12, 1>> samples;
+  std::vector<Eigen::Matrix<double, 12, 1>> samples_true;
+  double next_sample_s = 0.0;
+  double last_frame_s = -1.0;
+  auto record = [&] {
+    if (scene.time_s() >= next_sample_s - 1e-9) {
+      Eigen::Matrix<double, 12, 1> sample;
+      Eigen::Matrix<double, 12, 1> sample_true;
+      for (int f = 0; f < k_human_fingers; ++f) {
+        const Eigen::Vector3d p_w = scene.body_pose(human_fingertip_body(f)).translation();
+        sample_true.segment<3>(3 * f) = p_w;
+        const Eigen::Vector3d noise(normal(rng), normal(rng), normal(rng));
+        sample.segment<3>(3 * f) = H_WO * p_w + run.headset_errors.bias_m.col(f) + options.headset.noise_sigma_m * noise;
+      }
+      sample_times.push_back(scene.time_s());
+      samples.push_back(sample);
+      samples_true.push_back(sample_true);
+      next_sample_s += 1.0 / options.headset.rate_hz;
+    }
+    const env::CameraFrame& frame = env.camera_frame();
+    if (frame.stamp_s != last_frame_s) {
+      last_frame_s = frame.stamp_s;
+      run.frames.push_back(frame.image);
+      run.demonstration.frames.time_s.push_back(frame.stamp_s);
+      run.trace.push_back(task.observe(scene));
+    }
+  };
+  record();
+  while (scene.time_s() < script.duration_s() - 1e-9) {
+    set_human_fingertips(scene.model(), scene.data(), script.at(scene.time_s() + scene.model()->opt.timestep));
+    env.physics_step();
+    record();
+  }
+  run.result = task.success(run.trace);
+
+  retarget::Demonstration& demo = run.demonstration;
+  demo.task = task.description().task;
+  demo.fingertips.time_s = sample_times;
+  demo.fingertips.position_m.resize(12, static_cast<Eigen::Index>(samples.size()));
+  run.fingertips_world_true.resize(12, static_cast<Eigen::Index>(samples.size()));
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    demo.fingertips.position_m.col(static_cast<Eigen::Index>(k)) = samples[k];
+    run.fingertips_world_true.col(static_cast<Eigen::Index>(k)) = samples_true[k];
+  }
+  // The demonstration runs between the first and the last keyframe that moves the hand.
+  demo.pinch.start_s = std::max(sample_times.front(), script.time_s[1]);
+  demo.pinch.end_s = std::min(sample_times.back(), script.time_s[script.time_s.size() - 2]);
+  demo.frames.source = retarget::FrameSource::images;
+  demo.frames.path = "frames";
+  demo.frames.image_extension = ".png";
+  const env::CameraInfo camera = env.camera();
+  demo.intrinsics.width_px = camera.intrinsics.width;
+  demo.intrinsics.height_px = camera.intrinsics.height;
+  demo.intrinsics.fx_px = camera.intrinsics.fx;
+  demo.intrinsics.fy_px = camera.intrinsics.fy;
+  demo.intrinsics.cx_px = camera.intrinsics.cx;
+  demo.intrinsics.cy_px = camera.intrinsics.cy;
+  demo.calibration.H_OW = H_WM * run.headset_errors.H_OW_estimated;  // what the user's calibration would give
+  demo.calibration.H_RW = H_WM * env.robot_base_pose();
+  demo.calibration.H_CW = H_WM * camera.H_CW;
+  return run;
+}
+
+namespace internal {
+
+inline nlohmann::json pose_json(const Eigen::Isometry3d& h) {
+  const Eigen::Quaterniond q(h.linear());
+  return {{"translation_m", {h.translation().x(), h.translation().y(), h.translation().z()}},
+          {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+}  // namespace internal
+
+/// Writes the demonstration folder (the project's format), frames/NNNNNN.png and simulation.json.
+inline void write_human_demonstration(const std::filesystem::path& dir, const HumanDemoRun& run) {
+  retarget::write_demonstration(dir, run.demonstration);
+  const std::filesystem::path frames = dir / run.demonstration.frames.path;
+  std::filesystem::create_directories(frames);
+  for (std::size_t k = 0; k < run.frames.size(); ++k) {
+    const env::RgbImage& image = run.frames[k];
+    cv::Mat bgr;
+    cv::cvtColor(cv::Mat(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.data.data())), bgr, cv::COLOR_RGB2BGR);
+    const std::filesystem::path file = frames / retarget::image_frame_name(static_cast<int>(k), ".png");
+    if (!cv::imwrite(file.string(), bgr)) throw SimError(file.string() + ": cannot write");
+  }
+  nlohmann::json truth;
+  truth["format"] = "hudor-simulated-demonstration";
+  truth["task"] = run.demonstration.task;
+  truth["success"] = run.result.success;
+  truth["measure"] = run.result.measure;
+  truth["frames"] = "simulator world: table top z = 0; H_MW maps the table marker frame to it";
+  truth["H_MW"] = internal::pose_json(run.H_MW);
+  truth["H_OW_true"] = internal::pose_json(run.H_OW_true);
+  nlohmann::json bias = nlohmann::json::array();
+  for (int f = 0; f < k_human_fingers; ++f)
+    bias.push_back({run.headset_errors.bias_m(0, f), run.headset_errors.bias_m(1, f), run.headset_errors.bias_m(2, f)});
+  truth["fingertip_bias_headset_m"] = bias;
+  nlohmann::json objects = nlohmann::json::array();
+  for (const env::ObjectPose& o : run.initial_objects) objects.push_back({{"body", o.name}, {"pose_world", internal::pose_json(o.H_OW)}});
+  truth["initial_objects"] = objects;
+  nlohmann::json trace = nlohmann::json::array();
+  for (const TaskState& s : run.trace) {
+    nlohmann::json state = internal::pose_json(s.object_pose);
+    state["t"] = s.time_s;
+    state["joint_rad"] = s.joint_rad;
+    trace.push_back(state);
+  }
+  truth["object_trace_world"] = trace;
+  std::ofstream out(dir / "simulation.json");
+  out << truth.dump(1) << "\n";
+  if (!out) throw SimError((dir / "simulation.json").string() + ": cannot write");
+}
+
+/// Everything hudor-make-demo does: builds the task's scene from the robot URDF (generated files
+/// under out_dir/scene), runs the scripted demonstration and writes it to out_dir.
+template <RobotModel Robot>
+HumanDemoRun make_human_demonstration(const TaskDescription& description, const std::filesystem::path& robot_urdf,
+                                      const std::filesystem::path& out_dir, std::uint64_t seed) {
+  const std::unique_ptr<SimTask> task = make_task(description);
+  MujocoEnvOptions options;
+  options.scene.robot_urdf = robot_urdf;
+  options.scene.work_dir = out_dir / "scene";
+  HumanDemoOptions demo_options;
+  demo_options.seed = seed;
+  MujocoEnvironment<Robot> env(options, task->scene_content(demo_options.hand));
+  HumanDemoRun run = run_human_demonstration(env, *task, demo_options);
+  write_human_demonstration(out_dir, run);
+  return run;
+}
+
+}  // namespace hudor::sim

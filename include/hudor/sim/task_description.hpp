@@ -1,0 +1,140 @@
+#pragma once
+// A task description file (tasks/<name>.json): what the learner needs to know about a task
+// besides the demonstration: the exploration axes and residual limit of the residual policy, the
+// reward options, the episode length, the success measure and the area the object starts in.
+// Eigen and nlohmann-json only (no MuJoCo), so the learning side can read it too.
+//
+// Axes are in the robot-base frame; areas and directions in the simulator's world frame (table
+// top at z = 0). The residual/offset order is the reference code's: [index, middle, ring, thumb]
+// x [x, y, z].
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "hudor/sim/error.hpp"
+
+namespace hudor::sim {
+
+inline constexpr std::array<const char*, 4> k_task_names{"bread_picking", "card_sliding", "music_box_opening", "paper_sliding"};
+
+struct TaskDescription {
+  std::string task;
+  std::string text_prompt;  // what a segmenter is asked for, e.g. "blue paper"
+  std::string object_body;  // the MuJoCo body whose motion the reward tracks
+  Eigen::Vector3d object_rgb = Eigen::Vector3d::Zero();  // its colour (0..1), distinct per task
+  // Exploration of the residual policy.
+  double residual_limit_m = 0.0;
+  Eigen::Matrix<double, 12, 1> exploration_mask = Eigen::Matrix<double, 12, 1>::Zero();  // 1: explored
+  Eigen::Vector3d policy_residual_m = Eigen::Vector3d::Zero();  // constant offset added to every finger
+  // Reward options (hudor::reward::RewardOptions).
+  bool reward_rotation = false;
+  int reward_last_frames = 0;  // 0: every frame
+  std::string reward_alignment = "truncate";
+  bool reward_axis_importance = false;  // weight the trajectory's axes by their spread in the human's
+  // Episode.
+  double control_rate_hz = 5.0;
+  int max_episode_steps = 120;
+  // Success.
+  std::string success_measure;  // e.g. "slide_distance_cm"
+  std::string success_unit;
+  double success_threshold = 0.0;
+  // Initial object area (world frame, m).
+  Eigen::Vector2d area_centre_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d area_size_m = Eigen::Vector2d::Zero();
+  // Demonstration.
+  double demo_duration_s = 0.0;
+};
+
+namespace internal {
+
+template <class T>
+T task_field(const nlohmann::json& j, const std::string& path, const std::string& file) {
+  const nlohmann::json* node = &j;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object() || !node->contains(key)) throw SimError(file + ": missing field '" + path + "'");
+    node = &node->at(key);
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  try {
+    return node->get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw SimError(file + ": field '" + path + "' = " + node->dump() + " has the wrong type");
+  }
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> task_vector(const nlohmann::json& j, const std::string& path, const std::string& file) {
+  const auto v = task_field<std::vector<double>>(j, path, file);
+  if (static_cast<int>(v.size()) != N)
+    throw SimError(file + ": field '" + path + "' has " + std::to_string(v.size()) + " values, expected " + std::to_string(N));
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N; ++i) out[i] = v[static_cast<std::size_t>(i)];
+  return out;
+}
+
+}  // namespace internal
+
+/// Reads and checks a task description; throws SimError naming the file, the field and the value.
+[[nodiscard]] inline TaskDescription load_task_description(const std::filesystem::path& path) {
+  using internal::task_field;
+  using internal::task_vector;
+  const std::string file = path.string();
+  std::ifstream in(path);
+  if (!in) throw SimError(file + ": cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw SimError(file + ": not valid JSON (" + e.what() + ")");
+  }
+  if (const auto format = task_field<std::string>(j, "format", file); format != "hudor-task")
+    throw SimError(file + ": field 'format' = '" + format + "' is not hudor-task");
+  if (const int version = task_field<int>(j, "version", file); version != 1)
+    throw SimError(file + ": field 'version' = " + std::to_string(version) + " is not 1");
+  TaskDescription d;
+  d.task = task_field<std::string>(j, "task", file);
+  bool known = false;
+  for (const char* name : k_task_names) known = known || d.task == name;
+  if (!known) throw SimError(file + ": field 'task' = '" + d.task + "' is not one of the four tasks");
+  d.text_prompt = task_field<std::string>(j, "text_prompt", file);
+  d.object_body = task_field<std::string>(j, "object.body", file);
+  d.object_rgb = task_vector<3>(j, "object.rgb", file);
+  d.residual_limit_m = task_field<double>(j, "exploration.residual_limit_m", file);
+  if (!(d.residual_limit_m > 0.0))
+    throw SimError(file + ": field 'exploration.residual_limit_m' = " + std::to_string(d.residual_limit_m) + " is not positive");
+  d.exploration_mask = task_vector<12>(j, "exploration.offset_mask", file);
+  for (int i = 0; i < 12; ++i)
+    if (d.exploration_mask[i] != 0.0 && d.exploration_mask[i] != 1.0)
+      throw SimError(file + ": field 'exploration.offset_mask' entry " + std::to_string(i) + " is not 0 or 1");
+  d.policy_residual_m = task_vector<3>(j, "exploration.policy_residual_m", file);
+  d.reward_rotation = task_field<bool>(j, "reward.rotation", file);
+  d.reward_last_frames = task_field<int>(j, "reward.last_frames", file);
+  d.reward_alignment = task_field<std::string>(j, "reward.alignment", file);
+  if (d.reward_alignment != "truncate" && d.reward_alignment != "resample")
+    throw SimError(file + ": field 'reward.alignment' = '" + d.reward_alignment + "' is not truncate or resample");
+  d.reward_axis_importance = task_field<bool>(j, "reward.axis_importance", file);
+  d.control_rate_hz = task_field<double>(j, "episode.control_rate_hz", file);
+  d.max_episode_steps = task_field<int>(j, "episode.max_steps", file);
+  if (!(d.control_rate_hz > 0.0) || d.max_episode_steps <= 0)
+    throw SimError(file + ": field 'episode' has a non-positive rate or length");
+  d.success_measure = task_field<std::string>(j, "success.measure", file);
+  d.success_unit = task_field<std::string>(j, "success.unit", file);
+  d.success_threshold = task_field<double>(j, "success.threshold", file);
+  d.area_centre_m = task_vector<2>(j, "initial_object_area.centre_m", file);
+  d.area_size_m = task_vector<2>(j, "initial_object_area.size_cm", file) / 100.0;
+  if (!(d.area_size_m.minCoeff() >= 0.0)) throw SimError(file + ": field 'initial_object_area.size_cm' is negative");
+  d.demo_duration_s = task_field<double>(j, "demonstration.duration_s", file);
+  return d;
+}
+
+}  // namespace hudor::sim

@@ -1,0 +1,182 @@
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <map>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "hudor/env/safety.hpp"
+#include "hudor/retarget/demonstration.hpp"
+#include "hudor/sim/human_demo.hpp"
+#include "sim_test_support.hpp"
+
+using hudor::test::JacoAllegro;
+using hudor::test::SimEnv;
+namespace sim = hudor::sim;
+
+namespace {
+
+sim::TaskDescription description(const std::string& task) {
+  return sim::load_task_description(hudor::test::source_dir() / "tasks" / (task + ".json"));
+}
+
+struct TaskScene {
+  std::unique_ptr<sim::SimTask> task;
+  SimEnv env;
+  explicit TaskScene(const std::string& name)
+      : task(sim::make_task(description(name))), env(hudor::test::sim_options("task_" + name), task->scene_content({})) {}
+};
+
+}  // namespace
+
+TEST_CASE("the four task description files load with the paper's initial object areas", "[sim][tasks]") {
+  const std::map<std::string, Eigen::Vector2d> areas_cm{{"paper_sliding", {15, 10}},
+                                                        {"bread_picking", {10, 10}},
+                                                        {"card_sliding", {10, 10}},
+                                                        {"music_box_opening", {15, 15}}};
+  for (const char* name : sim::k_task_names) {
+    const auto d = description(name);
+    CHECK(d.task == name);
+    CHECK((100.0 * d.area_size_m - areas_cm.at(name)).norm() < 1e-12);
+    CHECK(d.residual_limit_m > 0.0);
+    CHECK(d.exploration_mask.sum() > 0.0);
+    CHECK(d.max_episode_steps == 120);
+  }
+}
+
+TEST_CASE("a task description with a wrong field names the file and the field", "[sim][tasks]") {
+  const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim";
+  std::filesystem::create_directories(dir);
+  std::ifstream in(hudor::test::source_dir() / "tasks" / "paper_sliding.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["exploration"]["offset_mask"] = {1, 0, 1};
+  std::ofstream(dir / "bad_task.json") << j.dump();
+  CHECK_THROWS_WITH(sim::load_task_description(dir / "bad_task.json"),
+                    Catch::Contains("bad_task.json") && Catch::Contains("exploration.offset_mask"));
+}
+
+TEST_CASE("initial object poses are drawn over the task's area and depend on the seed", "[sim][tasks]") {
+  const auto task = sim::make_task(description("paper_sliding"));
+  std::mt19937_64 a(1), b(2);
+  const auto first = task->sample_initial_objects(a);
+  const auto second = task->sample_initial_objects(b);
+  REQUIRE(first.size() == 1);
+  CHECK(first[0].name == "paper");
+  CHECK((first[0].H_OW.translation() - second[0].H_OW.translation()).norm() > 1e-6);
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d p = task->sample_initial_objects(rng)[0].H_OW.translation();
+    const Eigen::Vector2d offset = (p.head<2>() - task->description().area_centre_m).cwiseAbs();
+    CHECK(offset.x() <= 0.5 * task->description().area_size_m.x());
+    CHECK(offset.y() <= 0.5 * task->description().area_size_m.y());
+  }
+}
+
+TEST_CASE("the scripted human slides the paper to the right by the success threshold", "[sim][tasks][demo]") {
+  TaskScene scene("paper_sliding");
+  sim::HumanDemoOptions options;
+  options.seed = 5;
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  INFO("slid " << run.result.measure << " cm");
+  CHECK(run.result.success);
+  CHECK(run.result.measure >= scene.task->description().success_threshold);
+  CHECK(run.result.measure < 20.0);  // no more than the hand moved
+}
+
+namespace {
+
+sim::SuccessResult human_run(const std::string& name, std::uint64_t seed) {
+  TaskScene scene(name);
+  sim::HumanDemoOptions options;
+  options.seed = seed;
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  INFO(name << ": measure " << run.result.measure << " " << scene.task->description().success_unit);
+  CHECK(run.result.measure >= scene.task->description().success_threshold);
+  return run.result;
+}
+
+}  // namespace
+
+TEST_CASE("the scripted human picks up and holds the bread", "[sim][tasks][demo]") {
+  CHECK(human_run("bread_picking", 6).success);
+}
+
+TEST_CASE("the scripted human slides the card over the platform's edge and lifts it", "[sim][tasks][demo]") {
+  CHECK(human_run("card_sliding", 7).success);
+}
+
+TEST_CASE("the scripted human opens the music box lid and it stays open", "[sim][tasks][demo]") {
+  const auto result = human_run("music_box_opening", 8);
+  CHECK(result.success);
+  CHECK(result.measure <= 115.0);  // within the hinge's range
+}
+
+TEST_CASE("a simulated demonstration loads in the project's format with errors of a real headset", "[sim][tasks][demo]") {
+  TaskScene scene("paper_sliding");
+  sim::HumanDemoOptions options;
+  options.seed = 11;
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim" / "demo_paper_sliding";
+  std::filesystem::remove_all(dir);
+  sim::write_human_demonstration(dir, run);
+  const hudor::retarget::Demonstration demo = hudor::retarget::load_demonstration(dir);
+  CHECK(demo.task == "paper_sliding");
+  CHECK(demo.frames.size() == static_cast<int>(run.frames.size()));
+  const double headset_period = (demo.fingertips.time_s.back() - demo.fingertips.time_s.front()) / (demo.fingertips.size() - 1);
+  CHECK(headset_period == Approx(1.0 / 60.0).margin(0.001));
+  const double frame_period = (demo.frames.time_s.back() - demo.frames.time_s.front()) / (demo.frames.size() - 1);
+  CHECK(frame_period == Approx(1.0 / 30.0).margin(0.001));
+  // Through the saved calibration (world = the table marker) to the robot base, then to the
+  // simulator's world: close to the true fingertips, but not equal (bias, noise, calibration).
+  const auto robot_frame = hudor::retarget::fingertips_in_robot_frame(demo.fingertips, demo.calibration);
+  double sum = 0.0;
+  double worst = 0.0;
+  for (int k = 0; k < robot_frame.size(); ++k)
+    for (int f = 0; f < 4; ++f) {
+      const Eigen::Vector3d p_w = scene.env.robot_base_pose() * Eigen::Vector3d(robot_frame.fingertip(k, f));
+      const double e = (p_w - run.fingertips_world_true.col(k).segment<3>(3 * f)).norm();
+      sum += e;
+      worst = std::max(worst, e);
+    }
+  const double mean = sum / (4.0 * robot_frame.size());
+  INFO("mean error " << mean << " m, worst " << worst << " m");
+  CHECK(mean > 0.001);
+  CHECK(mean < 0.02);
+  CHECK(worst < 0.05);
+}
+
+TEST_CASE("the demonstration's first frame shows the paper under its colour mask", "[sim][tasks][render]") {
+  TaskScene scene("paper_sliding");
+  std::mt19937_64 rng(2);
+  scene.env.reset({SimEnv::default_home_configuration(), scene.task->sample_initial_objects(rng)});
+  cv::Mat hsv;
+  cv::cvtColor(hudor::test::as_mat(scene.env.camera_frame().image), hsv, cv::COLOR_RGB2HSV);
+  cv::Mat mask;
+  cv::inRange(hsv, cv::Scalar(100, 80, 60), cv::Scalar(125, 255, 255), mask);  // blue hues (OpenCV H in 0..180)
+  const cv::Moments m = cv::moments(mask, true);
+  REQUIRE(m.m00 > 1000);
+  // The mask's centroid sits near the projection of the sheet's centre.
+  const auto cam = scene.env.camera();
+  const Eigen::Vector3d c = cam.H_CW.inverse() * scene.env.scene().body_pose("paper").translation();
+  const Eigen::Vector2d uv(cam.intrinsics.fx * c.x() / c.z() + cam.intrinsics.cx, cam.intrinsics.fy * c.y() / c.z() + cam.intrinsics.cy);
+  CHECK((Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00) - uv).norm() < 10.0);
+}
+
+TEST_CASE("the robot is driven through the safety layer in every simulated task scene", "[sim][tasks][safety]") {
+  for (const char* name : sim::k_task_names) {
+    TaskScene scene(name);
+    const auto q_home = hudor::test::hand_over_table(scene.env.robot_base_pose());
+    std::mt19937_64 rng(4);
+    scene.env.reset({q_home, scene.task->sample_initial_objects(rng)});
+    hudor::env::SafetyLayer safe(scene.env, hudor::env::SafetyLimits<JacoAllegro>::from_model(scene.env.control_period_s(), 0.5));
+    auto target = q_home;
+    for (int k = 0; k < 3; ++k) {
+      target[0] += 0.4 * 0.5 * JacoAllegro::velocity_limits[0] * scene.env.control_period_s();
+      CHECK(safe.send_joint_targets(target).forwarded());
+    }
+    target[0] += 0.1;  // faster than half the limit over one period
+    CHECK(safe.send_joint_targets(target).refused());
+    CHECK((scene.env.observe().q - safe.hold_target()).cwiseAbs().maxCoeff() < 0.02);
+  }
+}
