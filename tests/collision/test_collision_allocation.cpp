@@ -16,6 +16,10 @@ std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// The replacements pair operator new with malloc and delete with free, as required; GCC's
+// inliner misreads them as mismatched under the sanitizer build.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
   if (g_counting) ++g_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -23,6 +27,7 @@ void* operator new(std::size_t size) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace {
 
@@ -70,7 +75,7 @@ TEST_CASE("distances, gradients and IK rows allocate nothing per query", "[colli
   CHECK(g_allocations == 0);
   // The counter does see allocations.
   g_counting = true;
-  auto* probe = new std::array<double, 4>{};
+  std::array<double, 4>* volatile probe = new std::array<double, 4>{};  // volatile: not elided
   g_counting = false;
   delete probe;
   CHECK(g_allocations == 1);

@@ -246,6 +246,31 @@ TEST_CASE("link Jacobians from link poses alone match the analytic ones", "[coll
   }
 }
 
+TEST_CASE("the Jacobian of a point fixed on a link matches finite differences of its position", "[collision]") {
+  const SelfCollisionModel<ToyHand> model(toy_options());
+  SelfCollisionData<ToyHand> data(model);
+  std::array<ToyHand::Pose, ToyHand::num_links> plus, minus;
+  const Eigen::Vector3d local(0.01, -0.02, 0.03);  // in the link frame
+  constexpr double h = 1e-6;
+  for (const Q& q : separated_configurations(model, 10, 1e-3, 10)) {
+    compute_link_jacobians(model, data, q);
+    for (int k = 0; k < ToyHand::num_links; ++k) {
+      Eigen::Matrix<double, 3, ToyHand::dof> jac;
+      point_jacobian(data, k, data.link_poses[static_cast<std::size_t>(k)] * local, jac);
+      for (int j = 0; j < ToyHand::dof; ++j) {
+        Q qp = q, qm = q;
+        qp(j) += h;
+        qm(j) -= h;
+        ToyHand::link_poses(qp, plus);
+        ToyHand::link_poses(qm, minus);
+        const Eigen::Vector3d fd =
+            (plus[static_cast<std::size_t>(k)] * local - minus[static_cast<std::size_t>(k)] * local) / (2 * h);
+        CHECK((fd - jac.col(j)).norm() < 1e-8);
+      }
+    }
+  }
+}
+
 TEST_CASE("beyond the cutoff a pair reports a lower bound, within it the exact distance", "[collision]") {
   SelfCollisionOptions exact_options = toy_options();
   SelfCollisionOptions cut_options = toy_options();
