@@ -77,6 +77,7 @@ TEST_CASE("the scripted human slides the paper to the right by the success thres
   TaskScene scene("paper_sliding");
   sim::HumanDemoOptions options;
   options.seed = 5;
+  options.render = false;
   const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
   INFO("slid " << run.result.measure << " cm");
   CHECK(run.result.success);
@@ -90,6 +91,7 @@ sim::SuccessResult human_run(const std::string& name, std::uint64_t seed) {
   TaskScene scene(name);
   sim::HumanDemoOptions options;
   options.seed = seed;
+  options.render = false;
   const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
   INFO(name << ": measure " << run.result.measure << " " << scene.task->description().success_unit);
   CHECK(run.result.measure >= scene.task->description().success_threshold);

@@ -29,6 +29,7 @@ struct HumanDemoOptions {
   HumanHandSpec hand;
   HeadsetModel headset;
   std::uint64_t seed = 0;  // draws the object's start and the headset errors
+  bool render = true;      // false: no video (the trace and the success measure only), much faster
 };
 
 /// One simulated demonstration, in memory.
@@ -74,7 +75,7 @@ template <RobotModel Robot>
   std::vector<Eigen::Matrix<double, 12, 1>> samples;
   std::vector<Eigen::Matrix<double, 12, 1>> samples_true;
   double next_sample_s = 0.0;
-  double last_frame_s = -1.0;
+  double next_frame_s = 0.0;
   auto record = [&] {
     if (scene.time_s() >= next_sample_s - 1e-9) {
       Eigen::Matrix<double, 12, 1> sample;
@@ -90,12 +91,12 @@ template <RobotModel Robot>
       samples_true.push_back(sample_true);
       next_sample_s += 1.0 / options.headset.rate_hz;
     }
-    const env::CameraFrame& frame = env.camera_frame();
-    if (frame.stamp_s != last_frame_s) {
-      last_frame_s = frame.stamp_s;
-      run.frames.push_back(frame.image);
-      run.demonstration.frames.time_s.push_back(frame.stamp_s);
+    // The camera's frame instants (the environment keeps the state of the same instants).
+    if (scene.time_s() >= next_frame_s - 1e-9) {
+      run.demonstration.frames.time_s.push_back(scene.time_s());
       run.trace.push_back(task.observe(scene));
+      if (options.render) run.frames.push_back(env.camera_frame().image);
+      next_frame_s += env.options().frame_period_s;
     }
   };
   record();

@@ -68,6 +68,15 @@ class SimTask {
 
  protected:
   [[nodiscard]] SuccessResult threshold(double measure) const { return {measure >= description_.success_threshold, measure}; }
+  /// The lowest lift of the object's centre above its first height over the last window_s (cm):
+  /// lifted and held.
+  [[nodiscard]] SuccessResult lifted_and_held(const TaskTrace& trace, double window_s) const {
+    const double rest_z = trace.front().object_pose.translation().z();
+    return threshold(100.0 * min_over_last(trace, window_s, [&](const TaskState& s) { return s.object_pose.translation().z() - rest_z; }));
+  }
+  [[nodiscard]] static Eigen::Isometry3d resting_at(const Eigen::Vector2d& xy, double z) {
+    return Eigen::Isometry3d(Eigen::Translation3d(xy.x(), xy.y(), z));
+  }
   // The lowest value of f over the trace's last window_s seconds.
   template <class F>
   [[nodiscard]] static double min_over_last(const TaskTrace& trace, double window_s, F f) {
@@ -107,7 +116,7 @@ class PaperSlidingTask : public SimTask {
     return c;
   }
   [[nodiscard]] Eigen::Isometry3d rest_pose(const Eigen::Vector2d& xy) const override {
-    return Eigen::Isometry3d(Eigen::Translation3d(xy.x(), xy.y(), half_z));
+    return resting_at(xy, half_z);
   }
   [[nodiscard]] SuccessResult success(const TaskTrace& trace) const override {
     return threshold(100.0 * (trace.back().object_pose.translation().y() - trace.front().object_pose.translation().y()));
@@ -162,12 +171,9 @@ class BreadPickingTask : public SimTask {
     return c;
   }
   [[nodiscard]] Eigen::Isometry3d rest_pose(const Eigen::Vector2d& xy) const override {
-    return Eigen::Isometry3d(Eigen::Translation3d(xy.x(), xy.y(), half_z));
+    return resting_at(xy, half_z);
   }
-  [[nodiscard]] SuccessResult success(const TaskTrace& trace) const override {
-    const double rest_z = trace.front().object_pose.translation().z();
-    return threshold(100.0 * min_over_last(trace, 0.5, [&](const TaskState& s) { return s.object_pose.translation().z() - rest_z; }));
-  }
+  [[nodiscard]] SuccessResult success(const TaskTrace& trace) const override { return lifted_and_held(trace, 0.5); }
   [[nodiscard]] FingertipKeyframes human_script(const MujocoScene& scene) const override {
     const Eigen::Vector3d c = scene.body_pose("bread").translation();
     const double squeeze = 0.005;
@@ -225,12 +231,9 @@ class CardSlidingTask : public SimTask {
     return c;
   }
   [[nodiscard]] Eigen::Isometry3d rest_pose(const Eigen::Vector2d& xy) const override {
-    return Eigen::Isometry3d(Eigen::Translation3d(xy.x(), xy.y(), platform_height + half_z));
+    return resting_at(xy, platform_height + half_z);
   }
-  [[nodiscard]] SuccessResult success(const TaskTrace& trace) const override {
-    const double rest_z = trace.front().object_pose.translation().z();
-    return threshold(100.0 * min_over_last(trace, 0.5, [&](const TaskState& s) { return s.object_pose.translation().z() - rest_z; }));
-  }
+  [[nodiscard]] SuccessResult success(const TaskTrace& trace) const override { return lifted_and_held(trace, 0.5); }
   [[nodiscard]] FingertipKeyframes human_script(const MujocoScene& scene) const override {
     const Eigen::Vector3d c = scene.body_pose("card").translation();
     const double top = c.z() + half_z;
@@ -307,7 +310,7 @@ class MusicBoxOpeningTask : public SimTask {
   }
   [[nodiscard]] std::string placed_body() const override { return "music_box"; }
   [[nodiscard]] Eigen::Isometry3d rest_pose(const Eigen::Vector2d& xy) const override {
-    return Eigen::Isometry3d(Eigen::Translation3d(xy.x(), xy.y(), half_z));
+    return resting_at(xy, half_z);
   }
   [[nodiscard]] TaskState observe(const MujocoScene& scene) const override {
     TaskState s = SimTask::observe(scene);
