@@ -9,14 +9,23 @@
 //    back-off on a rejected step (scale *= nu, nu *= 2) and its decay on acceptance.
 //  - Hard bounds: an active set. A joint whose step would leave its box is fixed at the bound and
 //    the step is re-solved for the others, so every iterate, and the result, is inside the box.
-//  - Posture: z = posture_gain (rest - q) projected into the null space of the task,
-//    dq = J#(e - J z) + z; a step whose task cost does not fall is retried without it.
+//    If that step does not lower the cost, a truncated one (stopped at the first bound) is tried.
+//  - Posture: z = posture_gain (rest - q) projected into the (W-weighted) null space of the task,
+//    dq = J#(e - J z) + z, only while the residual exceeds posture_residual_m (1 mm) so the last
+//    iterations are pure Gauss-Newton; a step whose cost does not fall is retried without it.
+//    It also keeps joints off their limits along a trajectory (measured in bench/ik).
 //  - Collision (optional): rows appended to the task, residual (margin - distance) with the
 //    distance gradient, active only below the margin (see NoCollisionTerm for the interface).
 //  - Random restarts (optional, TRAC-IK style): after the seed, configurations drawn uniformly
 //    in the bounds from a fixed generator seed, so results stay bit-identical unless a wall-clock
 //    budget is set.
-// Nothing allocates: all matrices are fixed-size, the solver is const and thread-safe.
+// Status: converged (task within tolerance and, with a collision term, no contact); unreachable
+// (a local minimum within the bounds: the projected gradient vanishes, or at the iteration limit
+// the cost fell by under 1 % over 10 iterations); stalled (20 steps without progress);
+// max_iterations. The task rows are unweighted metres for tips; for a pose, metres and radians
+// times orientation_weight_m_per_rad.
+// Nothing allocates (fixed-size matrices; a collision term may, FCL's GJK does); the solver is
+// const and thread-safe without a collision term (CollisionConstraintRows holds a workspace).
 
 #include <cmath>
 
