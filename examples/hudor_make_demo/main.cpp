@@ -16,8 +16,8 @@ namespace {
 
 [[noreturn]] void usage(const std::string& message) {
   std::cerr << "hudor-make-demo: " << message
-            << "\nusage: hudor-make-demo --task bread_picking|card_sliding|music_box_opening|paper_sliding --out DIR [--seed S]"
-               " [--tasks DIR] [--robot URDF]\n";
+            << " (usage: hudor-make-demo --task bread_picking|card_sliding|music_box_opening|paper_sliding --out DIR [--seed S]"
+               " [--tasks DIR] [--robot URDF])\n";
   std::exit(2);
 }
 
