@@ -9,8 +9,15 @@
 #include <new>
 
 #include "hudor/collision/self_collision.hpp"
+#include "hudor_test_support.hpp"
 #include "toy_hand.hpp"
 
+// AddressSanitizer replaces operator new itself; a second replacement mixes the allocators.
+#if !defined(__SANITIZE_ADDRESS__)
+#define HUDOR_COUNT_ALLOCATIONS 1
+#endif
+
+#ifdef HUDOR_COUNT_ALLOCATIONS
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
@@ -28,6 +35,7 @@ void* operator new(std::size_t size) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
+#endif
 
 namespace {
 
@@ -48,6 +56,9 @@ struct ToySpheres : hudor::test::ToyHand {
 }  // namespace
 
 TEST_CASE("distances, gradients and IK rows allocate nothing per query", "[collision]") {
+#ifndef HUDOR_COUNT_ALLOCATIONS
+  HUDOR_SKIP("allocations are not counted under AddressSanitizer");
+#else
   SelfCollisionOptions o = SelfCollisionOptions::without_hand();
   o.palm_link = "palm";
   o.table = Table::halfspace({0, 0, 1}, 0.3);
@@ -81,4 +92,5 @@ TEST_CASE("distances, gradients and IK rows allocate nothing per query", "[colli
   CHECK(g_allocations == 1);
   CHECK(model.pairs().size() > 20);  // the loop did run real queries
   CHECK(r(0) > 0);
+#endif
 }
