@@ -54,16 +54,24 @@ if(OpenCV_FOUND)
   list(APPEND hudor_export_targets hudor_vision)
 endif()
 
+# The simulator renders offscreen through OSMesa and textures its ArUco marker with OpenCV.
 find_package(mujoco QUIET)
-if(mujoco_FOUND)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+endif()
+if(mujoco_FOUND AND OSMESA_FOUND AND TARGET hudor_vision)
   add_library(hudor_mujoco INTERFACE)
   add_library(hudor::mujoco ALIAS hudor_mujoco)
   set_target_properties(hudor_mujoco PROPERTIES EXPORT_NAME mujoco)
-  target_link_libraries(hudor_mujoco INTERFACE hudor mujoco::mujoco)
+  target_link_libraries(hudor_mujoco INTERFACE hudor hudor_vision mujoco::mujoco PkgConfig::OSMESA)
   list(APPEND hudor_export_targets hudor_mujoco)
+  set(hudor_mujoco_available TRUE)
+else()
+  set(hudor_mujoco_available FALSE)
 endif()
 
-message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} mujoco=${mujoco_FOUND}")
+message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} mujoco=${hudor_mujoco_available}")
 
 # Warning flags for the project's own executables (never pushed onto users).
 add_library(hudor_warnings INTERFACE)
