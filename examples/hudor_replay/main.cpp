@@ -1,0 +1,129 @@
+// hudor-replay --demo DIR [--task NAME] [--seed S] [--json] [--tasks DIR] [--robot URDF]
+// Retargets a demonstration (docs/demonstration_format.md) to the JACO + Allegro at the task's
+// control rate and replays it open loop in the task's MuJoCo scene through the safety layer;
+// prints the task's success measure (with --json one object, see replay_pipeline.hpp).
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <string>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "hudor/retarget/damped_least_squares_ik.hpp"
+#include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/sim/replay_pipeline.hpp"
+
+namespace {
+
+using Robot = hudor::robots::JacoAllegro;
+namespace sim = hudor::sim;
+namespace rt = hudor::retarget;
+
+[[noreturn]] void usage(const std::string& message) {
+  std::cerr << "hudor-replay: " << message
+            << " (usage: hudor-replay --demo DIR [--task NAME] [--seed S] [--json] [--tasks DIR] [--robot URDF])\n";
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::filesystem::path demo_dir;
+  std::string task_name;
+  std::uint64_t seed = 0;
+  bool json = false;
+  std::filesystem::path tasks_dir = std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks";
+  std::filesystem::path robot = std::filesystem::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--json") {
+      json = true;
+      continue;
+    }
+    if (i + 1 >= argc) usage("option " + arg + " needs a value");
+    const std::string value = argv[++i];
+    if (arg == "--demo") {
+      demo_dir = value;
+    } else if (arg == "--task") {
+      task_name = value;
+    } else if (arg == "--seed") {
+      try {
+        std::size_t used = 0;
+        seed = std::stoull(value, &used);
+        if (used != value.size() || value.front() == '-') throw std::invalid_argument(value);
+      } catch (const std::exception&) {
+        usage("--seed '" + value + "' is not a non-negative integer");
+      }
+    } else if (arg == "--tasks") {
+      tasks_dir = value;
+    } else if (arg == "--robot") {
+      robot = value;
+    } else {
+      usage("unknown option " + arg);
+    }
+  }
+  if (demo_dir.empty()) usage("--demo is required");
+  if (!std::filesystem::is_directory(demo_dir)) usage("--demo '" + demo_dir.string() + "' is not a directory");
+  const std::filesystem::path work_dir = std::filesystem::temp_directory_path() / ("hudor-replay-" + std::to_string(::getpid()));
+  try {
+    const rt::Demonstration demo = rt::load_demonstration(demo_dir);
+    if (task_name.empty()) task_name = demo.task;
+    bool known = false;
+    for (const char* name : sim::k_task_names) known = known || task_name == name;
+    if (!known) usage("unknown task '" + task_name + "'");
+    const auto description = sim::load_task_description(tasks_dir / (task_name + ".json"));
+    const std::unique_ptr<sim::SimTask> task = sim::make_task(description);
+
+    sim::MujocoEnvOptions options;
+    options.scene.robot_urdf = robot;
+    options.scene.work_dir = work_dir;
+    options.control_period_s = 1.0 / description.control_rate_hz;
+    sim::MujocoEnvironment<Robot> env(options, task->scene_content({}));
+    hudor::env::SafetyLayer safety(env, hudor::env::SafetyLimits<Robot>::from_model(env.control_period_s()));
+
+    // The demonstration's own start if it was simulated, else one drawn from the seed.
+    auto objects = sim::load_initial_objects(demo_dir / "simulation.json");
+    if (!objects) {
+      std::mt19937_64 rng(seed);
+      objects = task->sample_initial_objects(rng);
+    }
+    const auto q_home = sim::MujocoEnvironment<Robot>::default_home_configuration();
+    const auto retargeted = sim::retarget_for_replay<Robot>(demo, demo.calibration, rt::DampedLeastSquaresIk<Robot>(), q_home,
+                                                            description.control_rate_hz);
+    long ik_failures = 0;
+    std::vector<hudor::Configuration<Robot>> trajectory;
+    for (const auto& f : retargeted.frames) {
+      ik_failures += f.ik_status != rt::IkStatus::converged || !f.velocity_ok;
+      trajectory.push_back(f.q);
+    }
+    const sim::ReplayOutcome outcome = sim::replay_open_loop(safety, *task, q_home, *objects, trajectory);
+    std::filesystem::remove_all(work_dir);
+    for (const std::string& line : outcome.refusals) std::cerr << "hudor-replay: refused " << line << "\n";
+    if (json) {
+      std::cout << nlohmann::json{{"task", task_name},
+                                  {"method", "replay"},
+                                  {"success", outcome.result.success},
+                                  {"measure", outcome.result.measure},
+                                  {"frames", trajectory.size()},
+                                  {"ik_failures", ik_failures},
+                                  {"refused_commands", outcome.refusals.size()}}
+                       .dump()
+                << "\n";
+    } else {
+      std::cout << task_name << ": replay " << (outcome.result.success ? "succeeded" : "failed") << ", measure "
+                << outcome.result.measure << " " << description.success_unit << " (threshold " << description.success_threshold
+                << "); " << trajectory.size() << " frames, " << ik_failures << " IK failures, " << outcome.approach_steps
+                << " approach steps, " << outcome.refusals.size() << " refused commands\n";
+    }
+    return 0;
+  } catch (const hudor::Error& e) {
+    std::filesystem::remove_all(work_dir);
+    std::cerr << "hudor-replay: " << e.what() << "\n";
+    return 1;
+  }
+}

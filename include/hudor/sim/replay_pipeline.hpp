@@ -1,0 +1,127 @@
+#pragma once
+// Open-loop replay of a demonstration in the simulator (hudor-replay): the demonstration is
+// aligned at the task's control rate and retargeted from the scene's home configuration, the
+// scene is reset to the demonstration's initial object configuration, the robot is moved from
+// home to the first retargeted configuration within its velocity limits, and the trajectory is
+// played one step per control period. Every command passes through an env::SafetyLayer; refusals
+// are counted and kept, never clamped.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hudor/env/safety.hpp"
+#include "hudor/retarget/ik_demonstration.hpp"
+#include "hudor/sim/error.hpp"
+#include "hudor/sim/mujoco_env.hpp"
+#include "hudor/sim/tasks.hpp"
+
+namespace hudor::sim {
+
+/// The initial object poses (simulator world) kept in a simulated demonstration's simulation.json
+/// (human_demo.hpp), or nullopt when the file does not exist (a recorded, not simulated, demo).
+/// Throws SimError naming the file and the field when it exists but is malformed.
+[[nodiscard]] inline std::optional<std::vector<env::ObjectPose>> load_initial_objects(const std::filesystem::path& file) {
+  if (!std::filesystem::exists(file)) return std::nullopt;
+  const auto fail = [&](const std::string& what) -> void { throw SimError(file.string() + ": " + what); };
+  std::ifstream in(file);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    fail(std::string("not valid JSON (") + e.what() + ")");
+  }
+  if (!j.contains("initial_objects") || !j["initial_objects"].is_array()) fail("field initial_objects is missing or not an array");
+  std::vector<env::ObjectPose> objects;
+  for (std::size_t i = 0; i < j["initial_objects"].size(); ++i) {
+    const nlohmann::json& o = j["initial_objects"][i];
+    const std::string field = "initial_objects[" + std::to_string(i) + "]";
+    try {
+      const std::vector<double> t = o.at("pose_world").at("translation_m").get<std::vector<double>>();
+      const std::vector<double> q = o.at("pose_world").at("rotation_wxyz").get<std::vector<double>>();
+      if (t.size() != 3 || q.size() != 4) fail(field + ".pose_world: translation_m needs 3 and rotation_wxyz 4 numbers");
+      const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
+      if (!(std::abs(rotation.norm() - 1.0) < 1e-6)) fail(field + ".pose_world.rotation_wxyz is not a unit quaternion");
+      env::ObjectPose pose;
+      pose.name = o.at("body").get<std::string>();
+      pose.H_OW = Eigen::Translation3d(t[0], t[1], t[2]) * rotation;
+      objects.push_back(pose);
+    } catch (const nlohmann::json::exception& e) {
+      fail(field + ": " + e.what());
+    }
+  }
+  return objects;
+}
+
+/// Aligns demo at rate_hz and retargets it with solver, warm-started from q_start (the scene's
+/// home configuration) rather than a cold solve. The replay sends one step per control period
+/// (1 / rate_hz), so the velocity check and its enforcement use that period, not the camera
+/// frames' spacing.
+template <RobotModel Robot, class Solver>
+[[nodiscard]] retarget::RetargetedDemonstration<Robot> retarget_for_replay(const retarget::Demonstration& demo,
+                                                                           const retarget::Calibration& calibration,
+                                                                           const Solver& solver, const Configuration<Robot>& q_start,
+                                                                           double rate_hz) {
+  retarget::check_fingertip_order<Robot>();
+  retarget::AlignmentOptions alignment;
+  alignment.rate_hz = rate_hz;
+  retarget::RetargetedDemonstration<Robot> out;
+  out.aligned = retarget::align_demonstration(retarget::fingertips_in_robot_frame(demo.fingertips, calibration), demo.frames.time_s,
+                                              demo.pinch, alignment);
+  retarget::FingertipTrajectory<Robot> trajectory;
+  for (int k = 0; k < out.aligned.size(); ++k) {
+    trajectory.time_s.push_back(static_cast<double>(k) / rate_hz);
+    trajectory.targets.push_back(out.aligned.fingertip_m.col(k).reshaped(3, Robot::num_tips));
+  }
+  retarget::RetargetOptions options;
+  options.enforce_velocity_limits = true;
+  out.frames = retarget::retarget_trajectory(solver, trajectory, q_start, options);
+  return out;
+}
+
+/// What one replay did.
+struct ReplayOutcome {
+  SuccessResult result;
+  TaskTrace trace;                 // the task state after the reset and after every command
+  long commands = 0;               // sent through the safety layer (approach + replay)
+  long approach_steps = 0;         // of which moving from home to the first configuration
+  std::vector<std::string> refusals;  // one line per refused command: its index and the safety report
+};
+
+/// Resets safety's environment to q_home and objects, moves linearly to trajectory.front() in
+/// as few control periods as keep every joint within the safety layer's velocity limits, then
+/// sends every configuration of trajectory, one per control period; the task state is observed
+/// after each command.
+template <RobotModel Robot>
+[[nodiscard]] ReplayOutcome replay_open_loop(env::SafetyLayer<MujocoEnvironment<Robot>>& safety, const SimTask& task,
+                                             const Configuration<Robot>& q_home, const std::vector<env::ObjectPose>& objects,
+                                             const std::vector<Configuration<Robot>>& trajectory) {
+  if (trajectory.empty()) throw SimError("replay_open_loop: empty trajectory");
+  ReplayOutcome out;
+  safety.reset({q_home, objects});
+  MujocoEnvironment<Robot>& env = safety.inner();
+  out.trace.push_back(task.observe(env.scene()));
+  const auto send = [&](const Configuration<Robot>& q) {
+    const auto& report = safety.send_joint_targets(q);
+    if (report.refused()) out.refusals.push_back("command " + std::to_string(out.commands) + ": " + report.describe());
+    ++out.commands;
+    out.trace.push_back(task.observe(env.scene()));
+  };
+  const env::SafetyLimits<Robot>& limits = safety.limits();
+  const Configuration<Robot> step = trajectory.front() - q_home;
+  const double periods = (step.cwiseAbs().cwiseQuotient(limits.max_velocity * limits.control_period_s)).maxCoeff();
+  out.approach_steps = static_cast<long>(std::ceil(periods));
+  for (long k = 1; k <= out.approach_steps; ++k)
+    send(Configuration<Robot>(q_home + step * (static_cast<double>(k) / static_cast<double>(out.approach_steps))));
+  for (const Configuration<Robot>& q : trajectory) send(q);
+  out.result = task.success(out.trace);
+  return out;
+}
+
+}  // namespace hudor::sim

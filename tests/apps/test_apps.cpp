@@ -1,0 +1,154 @@
+// The example apps end to end: a simulated paper-sliding demonstration (hudor-make-demo) replayed
+// open loop (hudor-replay --json), and the apps' refusal of bad arguments.
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("hudor_test_apps_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Runs the command line (arguments already quoted) with stdout and stderr captured in files.
+Run run(const std::string& command_line, const fs::path& scratch) {
+  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
+  const int status = std::system((command_line + " > '" + out.string() + "' 2> '" + err.string() + "'").c_str());
+  Run r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
+}
+
+// Single-quoted for the shell (the paths used here hold no quote).
+std::string quoted(const fs::path& p) {
+  std::ostringstream s;
+  s << '\'' << p.string() << '\'';
+  return s.str();
+}
+
+// A paper-sliding demonstration (seed 0) written under scratch/demo.
+fs::path make_demo(const fs::path& scratch) {
+  const fs::path demo = scratch / "demo";
+  const Run r = run(quoted(HUDOR_MAKE_DEMO_EXE) + " --task paper_sliding --seed 0 --out " + quoted(demo), scratch);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return demo;
+}
+
+bool one_line(const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; }
+
+}  // namespace
+
+TEST_CASE("replay of a simulated paper-sliding demonstration reports the task's measure as one JSON object") {
+  const fs::path scratch = scratch_dir("replay");
+  const fs::path demo = make_demo(scratch);
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(demo) + " --json", scratch);
+  INFO("stdout: " << r.out << "stderr: " << r.err);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(one_line(r.out));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json task = nlohmann::json::parse(read_text(fs::path(HUDOR_SOURCE_DIR) / "tasks" / "paper_sliding.json"));
+  CHECK(task.at("success").at("unit") == "cm");
+  CHECK(j.at("task") == "paper_sliding");
+  CHECK(j.at("method") == "replay");
+  const double measure = j.at("measure").get<double>();
+  REQUIRE(std::isfinite(measure));
+  // The sheet's displacement (cm) cannot exceed the table; success is the task file's threshold.
+  CHECK(std::abs(measure) < 100.0);
+  CHECK(j.at("success").get<bool>() == (measure >= task.at("success").at("threshold").get<double>()));
+  const long frames = j.at("frames").get<long>();
+  CHECK(frames > 0);
+  const long ik_failures = j.at("ik_failures").get<long>();
+  CHECK(ik_failures >= 0);
+  CHECK(ik_failures <= frames);
+  // Every refused command is reported on stderr, one line each.
+  const long refused = j.at("refused_commands").get<long>();
+  long refusal_lines = 0;
+  for (std::size_t at = r.err.find("refused command"); at != std::string::npos; at = r.err.find("refused command", at + 1)) ++refusal_lines;
+  CHECK(refused >= 0);
+  CHECK(refusal_lines == refused);
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-replay without --demo exits non-zero naming --demo") {
+  const fs::path scratch = scratch_dir("no_demo");
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --json", scratch);
+  CHECK(r.exit_code != 0);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("--demo") != std::string::npos);
+  CHECK(r.out.empty());
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-replay with a nonexistent demonstration folder exits non-zero naming it") {
+  const fs::path scratch = scratch_dir("missing_dir");
+  const fs::path missing = scratch / "no_such_demo";
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(missing), scratch);
+  CHECK(r.exit_code != 0);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find(missing.string()) != std::string::npos);
+  CHECK(r.out.empty());
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-replay with a folder that is no demonstration exits non-zero naming the missing file") {
+  const fs::path scratch = scratch_dir("not_a_demo");
+  const fs::path empty = scratch / "empty";
+  fs::create_directories(empty);
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(empty), scratch);
+  CHECK(r.exit_code != 0);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("demonstration.json") != std::string::npos);
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-replay with an unknown task exits non-zero naming the task") {
+  const fs::path scratch = scratch_dir("unknown_task");
+  const fs::path demo = make_demo(scratch);
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(demo) + " --task folding_laundry", scratch);
+  CHECK(r.exit_code != 0);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("folding_laundry") != std::string::npos);
+  CHECK(r.out.empty());
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-replay with a malformed seed exits non-zero naming the value") {
+  const fs::path scratch = scratch_dir("bad_seed");
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(scratch) + " --seed 1.5", scratch);
+  CHECK(r.exit_code != 0);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("1.5") != std::string::npos);
+  fs::remove_all(scratch);
+}
