@@ -1,9 +1,12 @@
 #pragma once
 // Helpers shared by the Catch2 tests.
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <string>
 
 namespace hudor::test {
 
@@ -14,6 +17,14 @@ inline std::filesystem::path binary_dir() { return HUDOR_BINARY_DIR; }
 inline std::filesystem::path shared_dir() {
   if (const char* env = std::getenv("HUDOR_SHARED_DIR")) return env;
   return HUDOR_SHARED_DIR_DEFAULT;
+}
+
+// A scratch folder of this test process: ctest runs every TEST_CASE as its own process, in
+// parallel, so a fixed name would let two of them overwrite each other's files.
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 }  // namespace hudor::test

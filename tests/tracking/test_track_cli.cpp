@@ -27,11 +27,7 @@ namespace {
 
 const char* const k_human = "data/real/card_sliding_human.mp4";
 
-fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / "hudor_test_track_cli";
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch() { return hudor::test::scratch_dir("hudor_test_track_cli"); }
 
 struct Outcome {
   int exit_code;
