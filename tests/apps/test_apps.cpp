@@ -101,6 +101,26 @@ TEST_CASE("replay of a simulated paper-sliding demonstration reports the task's 
   fs::remove_all(scratch);
 }
 
+TEST_CASE("hudor-replay starts from the recorded object pose, else from the seed as hudor-make-demo draws it") {
+  const fs::path scratch = scratch_dir("seed_ignored");
+  const fs::path demo = make_demo(scratch);
+  const Run a = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(demo) + " --json --seed 0", scratch);
+  const Run b = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(demo) + " --json --seed 7", scratch);
+  INFO("stderr: " << a.err << b.err);
+  REQUIRE(a.exit_code == 0);
+  REQUIRE(b.exit_code == 0);
+  // simulation.json holds the start, so the seed is unused and the open-loop replay repeats exactly.
+  const double measure = nlohmann::json::parse(a.out).at("measure").get<double>();
+  CHECK(nlohmann::json::parse(b.out).at("measure").get<double>() == measure);
+  // Without it the seed draws the start as hudor-make-demo did: the demonstration's seed, the same start.
+  fs::remove(demo / "simulation.json");
+  const Run c = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(demo) + " --json --seed 0", scratch);
+  INFO("stderr: " << c.err);
+  REQUIRE(c.exit_code == 0);
+  CHECK(nlohmann::json::parse(c.out).at("measure").get<double>() == measure);
+  fs::remove_all(scratch);
+}
+
 TEST_CASE("hudor-replay without --demo exits non-zero naming --demo") {
   const fs::path scratch = scratch_dir("no_demo");
   const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --json", scratch);
@@ -150,5 +170,18 @@ TEST_CASE("hudor-replay with a malformed seed exits non-zero naming the value") 
   CHECK(r.exit_code != 0);
   CHECK(one_line(r.err));
   CHECK(r.err.find("1.5") != std::string::npos);
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-replay with a malformed simulation.json exits non-zero naming the file and the field") {
+  const fs::path scratch = scratch_dir("bad_simulation");
+  const fs::path demo = make_demo(scratch);
+  std::ofstream(demo / "simulation.json") << R"({"initial_objects": [{"body": "paper"}]})";
+  const Run r = run(quoted(HUDOR_REPLAY_EXE) + " --demo " + quoted(demo), scratch);
+  CHECK(r.exit_code != 0);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("simulation.json") != std::string::npos);
+  CHECK(r.err.find("pose_world") != std::string::npos);
+  CHECK(r.out.empty());
   fs::remove_all(scratch);
 }
