@@ -95,9 +95,13 @@ int main(int argc, char** argv) {
     const auto q_home = sim::MujocoEnvironment<Robot>::default_home_configuration();
     const auto retargeted = sim::retarget_for_replay<Robot>(demo, demo.calibration, rt::DampedLeastSquaresIk<Robot>(), q_home,
                                                             description.control_rate_hz);
-    long ik_failures = 0;
+    // A frame fails if its IK did not converge or its first solution broke a velocity limit (it was
+    // then re-solved inside the velocity box, so what is sent stays within the limits).
+    long ik_failures = 0, not_converged = 0, over_velocity = 0;
     std::vector<hudor::Configuration<Robot>> trajectory;
     for (const auto& f : retargeted.frames) {
+      not_converged += f.ik_status != rt::IkStatus::converged;
+      over_velocity += !f.velocity_ok;
       ik_failures += f.ik_status != rt::IkStatus::converged || !f.velocity_ok;
       trajectory.push_back(f.q);
     }
@@ -117,7 +121,8 @@ int main(int argc, char** argv) {
     } else {
       std::cout << task_name << ": replay " << (outcome.result.success ? "succeeded" : "failed") << ", measure "
                 << outcome.result.measure << " " << description.success_unit << " (threshold " << description.success_threshold
-                << "); " << trajectory.size() << " frames, " << ik_failures << " IK failures, " << outcome.approach_steps
+                << "); " << trajectory.size() << " frames, " << ik_failures << " IK failures (" << not_converged << " not converged, "
+                << over_velocity << " over a velocity limit), " << outcome.approach_steps
                 << " approach steps, " << outcome.refusals.size() << " refused commands\n";
     }
     return 0;

@@ -59,15 +59,18 @@ namespace hudor::sim {
   return objects;
 }
 
-/// Aligns demo at rate_hz and retargets it with solver, warm-started from q_start (the scene's
-/// home configuration) rather than a cold solve. The replay sends one step per control period
-/// (1 / rate_hz), so the velocity check and its enforcement use that period, not the camera
-/// frames' spacing.
+/// Aligns demo at rate_hz and retargets it with solver, the first step seeded from q_start (the
+/// scene's home configuration, where the robot starts), then each step from the one before. A
+/// frame whose first solution breaks a velocity limit is re-solved inside the velocity box when
+/// enforce_velocity_limits (velocity_ok still says it broke one). The replay sends one step per
+/// control period (1 / rate_hz), so the velocity check uses that period, not the camera frames'
+/// spacing.
 template <RobotModel Robot, class Solver>
 [[nodiscard]] retarget::RetargetedDemonstration<Robot> retarget_for_replay(const retarget::Demonstration& demo,
                                                                            const retarget::Calibration& calibration,
                                                                            const Solver& solver, const Configuration<Robot>& q_start,
-                                                                           double rate_hz) {
+                                                                           double rate_hz, int first_step_restarts = 50,
+                                                                           bool enforce_velocity_limits = true) {
   retarget::check_fingertip_order<Robot>();
   retarget::AlignmentOptions alignment;
   alignment.rate_hz = rate_hz;
@@ -79,9 +82,15 @@ template <RobotModel Robot, class Solver>
     trajectory.time_s.push_back(static_cast<double>(k) / rate_hz);
     trajectory.targets.push_back(out.aligned.fingertip_m.col(k).reshaped(3, Robot::num_tips));
   }
+  // The first step from q_start, with reproducible random restarts if q_start does not converge
+  // (as retarget_demonstration's cold first step); every later step warm-started from the one before.
+  retarget::DampedLeastSquaresOptions<Robot> first;
+  first.restarts.max_restarts = first_step_restarts;
+  const Configuration<Robot> start =
+      retarget::DampedLeastSquaresIk<Robot>(first).solve(trajectory.targets.front(), q_start).q;
   retarget::RetargetOptions options;
-  options.enforce_velocity_limits = true;
-  out.frames = retarget::retarget_trajectory(solver, trajectory, q_start, options);
+  options.enforce_velocity_limits = enforce_velocity_limits;
+  out.frames = retarget::retarget_trajectory(solver, trajectory, start, options);
   return out;
 }
 
@@ -90,7 +99,7 @@ struct ReplayOutcome {
   SuccessResult result;
   TaskTrace trace;                 // the task state after the reset and after every command
   long commands = 0;               // sent through the safety layer (approach + replay)
-  long approach_steps = 0;         // of which moving from home to the first configuration
+  long approach_steps = 0;         // control periods from home to the first configuration (the last sends it)
   std::vector<std::string> refusals;  // one line per refused command: its index and the safety report
 };
 
@@ -117,7 +126,9 @@ template <RobotModel Robot>
   const Configuration<Robot> step = trajectory.front() - q_home;
   const double periods = (step.cwiseAbs().cwiseQuotient(limits.max_velocity * limits.control_period_s)).maxCoeff();
   out.approach_steps = static_cast<long>(std::ceil(periods));
-  for (long k = 1; k <= out.approach_steps; ++k)
+  // The approach ends on trajectory.front() itself (the loop below sends it), not on a rounded
+  // q_home + step, which can land past a joint limit the IK solution sits on.
+  for (long k = 1; k < out.approach_steps; ++k)
     send(Configuration<Robot>(q_home + step * (static_cast<double>(k) / static_cast<double>(out.approach_steps))));
   for (const Configuration<Robot>& q : trajectory) send(q);
   out.result = task.success(out.trace);
