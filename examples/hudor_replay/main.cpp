@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
                 << outcome.result.measure << " " << description.success_unit << " (threshold " << description.success_threshold
                 << "); " << trajectory.size() << " frames, " << ik_failures << " IK failures (" << not_converged << " not converged, "
                 << over_velocity << " over a velocity limit), " << outcome.approach_steps
-                << " approach steps, " << outcome.refusals.size() << " refused commands\n";
+                << " approach steps (the object moved " << 100.0 * sim::object_moved_m(outcome.trace, outcome.approach_steps)
+                << " cm during them), " << outcome.refusals.size() << " refused commands\n";
     }
     return 0;
   } catch (const hudor::Error& e) {

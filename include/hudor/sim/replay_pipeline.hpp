@@ -103,6 +103,14 @@ struct ReplayOutcome {
   std::vector<std::string> refusals;  // one line per refused command: its index and the safety report
 };
 
+/// How far (m) the task's object moved between the trace's first state and its state after the
+/// first `steps` commands (e.g. the approach: an object pushed before the replay starts).
+[[nodiscard]] inline double object_moved_m(const TaskTrace& trace, long steps) {
+  if (trace.empty()) return 0.0;
+  const std::size_t k = std::min(trace.size() - 1, static_cast<std::size_t>(std::max(0L, steps)));
+  return (trace[k].object_pose.translation() - trace.front().object_pose.translation()).norm();
+}
+
 /// Resets safety's environment to q_home and objects, moves linearly to trajectory.front() in
 /// as few control periods as keep every joint within the safety layer's velocity limits, then
 /// sends every configuration of trajectory, one per control period; the task state is observed
