@@ -21,7 +21,7 @@ inline std::filesystem::path shared_dir() {
 
 // A scratch folder of this test process: ctest runs every TEST_CASE as its own process, in
 // parallel, so a fixed name would let two of them overwrite each other's files.
-inline std::filesystem::path scratch_dir(const std::string& name) {
+inline std::filesystem::path process_scratch_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;

@@ -27,7 +27,7 @@ namespace {
 
 const char* const k_human = "data/real/card_sliding_human.mp4";
 
-fs::path scratch() { return hudor::test::scratch_dir("hudor_test_track_cli"); }
+fs::path scratch() { return hudor::test::process_scratch_dir("hudor_test_track_cli"); }
 
 struct Outcome {
   int exit_code;
