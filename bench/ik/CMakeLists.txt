@@ -8,7 +8,7 @@ hudor_add_bench(hudor-bench-ik SOURCES bench_ik.cpp)
 
 # Not a Google Benchmark: the TRAC-IK protocol, one JSON line per solver.
 hudor_add_bench(hudor-bench-ik-protocol SOURCES bench_ik_protocol.cpp)
-if(TARGET hudor_kdl_reference)  # HUDOR_HAVE_KDL is only set in the directory that found KDL first
+if(TARGET hudor_kdl_reference)
   target_link_libraries(hudor-bench-ik-protocol PRIVATE hudor_kdl_reference)
   target_compile_definitions(hudor-bench-ik-protocol PRIVATE HUDOR_HAVE_KDL)
 endif()
