@@ -7,8 +7,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hudor/env/safety.hpp"
+#include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/retarget/demonstration.hpp"
 #include "hudor/sim/human_demo.hpp"
+#include "hudor/sim/replay_pipeline.hpp"
 #include "sim_test_support.hpp"
 
 using hudor::test::JacoAllegro;
@@ -144,7 +146,9 @@ TEST_CASE("a simulated demonstration loads in the project's format with errors o
   const double mean = sum / (4.0 * robot_frame.size());
   INFO("mean error " << mean << " m, worst " << worst << " m");
   CHECK(mean > 0.001);
-  CHECK(mean < 0.02);
+  // The depth bias (15 mm, shared by all fingers) dominates; per-finger bias, noise and the
+  // calibration add a few millimetres.
+  CHECK(mean < options.headset.depth_bias_m + 0.01);
   CHECK(worst < 0.05);
 }
 
@@ -181,4 +185,155 @@ TEST_CASE("the robot is driven through the safety layer in every simulated task 
     CHECK(safe.send_joint_targets(target).refused());
     CHECK((scene.env.observe().q - safe.hold_target()).cwiseAbs().maxCoeff() < 0.02);
   }
+}
+
+namespace {
+
+// A paper-sliding demonstration without video, with the given headset model.
+sim::HumanDemoRun paper_run(TaskScene& scene, const sim::HeadsetModel& headset, std::uint64_t seed) {
+  sim::HumanDemoOptions options;
+  options.headset = headset;
+  options.seed = seed;
+  options.render = false;
+  return sim::run_human_demonstration(scene.env, *scene.task, options);
+}
+
+// Each headset sample minus the true fingertip in the (true) headset frame: what the headset added.
+Eigen::Matrix<double, 12, Eigen::Dynamic> headset_error(const sim::HumanDemoRun& run, const Eigen::Isometry3d& H_OW) {
+  Eigen::Matrix<double, 12, Eigen::Dynamic> e(12, run.fingertips_world_true.cols());
+  for (Eigen::Index k = 0; k < e.cols(); ++k)
+    for (int f = 0; f < 4; ++f)
+      e.col(k).segment<3>(3 * f) = run.demonstration.fingertips.position_m.col(k).segment<3>(3 * f) -
+                                   H_OW.inverse() * Eigen::Vector3d(run.fingertips_world_true.col(k).segment<3>(3 * f));
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("the headset's depth bias moves every fingertip estimate towards the headset along its optical axis", "[sim][tasks][demo]") {
+  TaskScene scene("paper_sliding");
+  sim::HeadsetModel unbiased;
+  unbiased.depth_bias_m = 0.0;
+  const sim::HeadsetModel biased;  // the default: 15 mm
+  REQUIRE(biased.depth_bias_m == 0.015);
+  const auto run_0 = paper_run(scene, unbiased, 3);
+  const auto run_d = paper_run(scene, biased, 3);
+  REQUIRE(run_0.fingertips_world_true.cols() == run_d.fingertips_world_true.cols());
+  // Same seed, same per-finger bias and noise draws: the two runs' headset errors differ by the
+  // depth bias alone, (0, 0, +d) in the headset frame (its forward is -z).
+  const Eigen::Matrix<double, 12, Eigen::Dynamic> difference = headset_error(run_d, biased.H_OW) - headset_error(run_0, unbiased.H_OW);
+  for (int f = 0; f < 4; ++f) {
+    const auto finger = difference.middleRows<3>(3 * f);
+    CHECK((finger.row(0).cwiseAbs().maxCoeff()) < 1e-12);
+    CHECK((finger.row(1).cwiseAbs().maxCoeff()) < 1e-12);
+    CHECK((finger.row(2).array() - 0.015).abs().maxCoeff() < 1e-12);
+  }
+  // In the world, towards the default headset at (0.45, 0.05, 0.5) looking at the origin: 15 mm
+  // along the unit ray (0.45, 0.05, 0.5) / 0.6745, i.e. about 10.0 mm in +x and 11.1 mm up.
+  const Eigen::Vector3d towards_headset = biased.H_OW.linear() * Eigen::Vector3d(0, 0, 0.015);
+  CHECK((towards_headset - 0.015 * Eigen::Vector3d(0.45, 0.05, 0.5).normalized()).norm() < 1e-12);
+  CHECK(towards_headset.x() == Approx(0.0100).margin(1e-4));
+  CHECK(towards_headset.z() == Approx(0.0111).margin(1e-4));
+  // The ground truth written beside the demonstration says the same: per finger, the mean headset
+  // error over the run is its recorded bias plus the recorded depth bias (the noise averages out:
+  // 1.5 mm / sqrt(300 samples) = 0.09 mm; 0.5 mm allowed).
+  const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim" / "demo_depth_bias";
+  std::filesystem::remove_all(dir);
+  sim::write_human_demonstration(dir, run_d);
+  std::ifstream in(dir / "simulation.json");
+  const nlohmann::json truth = nlohmann::json::parse(in);
+  const auto depth = truth.at("fingertip_depth_bias_headset_m").get<std::vector<double>>();
+  REQUIRE(depth.size() == 3);
+  CHECK(Eigen::Vector3d(depth[0], depth[1], depth[2]) == Eigen::Vector3d(0, 0, 0.015));
+  const Eigen::Matrix<double, 12, 1> mean_error = headset_error(run_d, biased.H_OW).rowwise().mean();
+  for (int f = 0; f < 4; ++f) {
+    const auto bias = truth.at("fingertip_bias_headset_m").at(static_cast<std::size_t>(f)).get<std::vector<double>>();
+    const Eigen::Vector3d recorded = Eigen::Vector3d(bias[0], bias[1], bias[2]) + Eigen::Vector3d(depth[0], depth[1], depth[2]);
+    INFO("finger " << f << ": mean error " << mean_error.segment<3>(3 * f).transpose() << " m, recorded " << recorded.transpose());
+    CHECK((mean_error.segment<3>(3 * f) - recorded).norm() < 5e-4);
+  }
+}
+
+TEST_CASE("the user's headset calibration does not know the depth bias", "[sim][tasks][demo]") {
+  sim::HeadsetModel fixed;
+  sim::HeadsetModel none = fixed;
+  none.depth_bias_m = 0.0;
+  sim::HeadsetModel spread = fixed;
+  spread.depth_bias_sigma_m = 0.004;
+  std::mt19937_64 a(9), b(9), c(9);
+  const auto e_fixed = sim::HeadsetErrors::draw(fixed, a);
+  const auto e_none = sim::HeadsetErrors::draw(none, b);
+  const auto e_spread = sim::HeadsetErrors::draw(spread, c);
+  CHECK(e_fixed.depth_bias_m == 0.015);
+  CHECK(e_none.depth_bias_m == 0.0);
+  CHECK(e_spread.depth_bias_m != e_fixed.depth_bias_m);
+  for (const auto* e : {&e_none, &e_spread}) {
+    CHECK(e->H_OW_estimated.matrix() == e_fixed.H_OW_estimated.matrix());
+    CHECK(e->bias_m == e_fixed.bias_m);
+  }
+  // Through a whole demonstration: the saved calibration is the same with and without it.
+  TaskScene scene("paper_sliding");
+  const auto run_0 = paper_run(scene, none, 4);
+  const auto run_d = paper_run(scene, fixed, 4);
+  CHECK(run_d.demonstration.calibration.H_OW.matrix() == run_0.demonstration.calibration.H_OW.matrix());
+  CHECK(run_d.demonstration.calibration.H_RW.matrix() == run_0.demonstration.calibration.H_RW.matrix());
+  REQUIRE(run_d.demonstration.calibration.H_CW.has_value());
+  CHECK(run_d.demonstration.calibration.H_CW->matrix() == run_0.demonstration.calibration.H_CW->matrix());
+}
+
+namespace {
+
+struct HumanAndReplay {
+  sim::SuccessResult human;
+  sim::SuccessResult replay;
+  long ik_failures = 0;
+};
+
+// hudor-make-demo then hudor-replay, in memory (no video): the scripted human's run, and the open-loop
+// replay of its retargeted demonstration in a fresh scene from the same initial objects.
+HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed) {
+  TaskScene scene(name);
+  sim::HumanDemoOptions options;
+  options.seed = seed;
+  options.render = false;
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const sim::TaskDescription& d = scene.task->description();
+  auto replay_options = hudor::test::sim_options("replay_" + name);
+  replay_options.control_period_s = 1.0 / d.control_rate_hz;
+  SimEnv env(replay_options, scene.task->scene_content({}));
+  hudor::env::SafetyLayer safety(env, hudor::env::SafetyLimits<JacoAllegro>::from_model(env.control_period_s()));
+  const auto q_home = SimEnv::default_home_configuration();
+  const auto retargeted = sim::retarget_for_replay<JacoAllegro>(run.demonstration, run.demonstration.calibration,
+                                                                hudor::retarget::DampedLeastSquaresIk<JacoAllegro>(), q_home,
+                                                                d.control_rate_hz);
+  HumanAndReplay out;
+  out.human = run.result;
+  std::vector<hudor::Configuration<JacoAllegro>> trajectory;
+  for (const auto& f : retargeted.frames) {
+    out.ik_failures += f.ik_status != hudor::retarget::IkStatus::converged || !f.velocity_ok;
+    trajectory.push_back(f.q);
+  }
+  const sim::ReplayOutcome replay = sim::replay_open_loop(safety, *scene.task, q_home, run.initial_objects, trajectory);
+  CHECK(replay.refusals.empty());
+  out.replay = replay.result;
+  INFO(name << " seed " << seed << ": human " << out.human.measure << ", replay " << out.replay.measure << " " << d.success_unit << ", "
+            << out.ik_failures << " IK failures");
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("open-loop replay of the human's demonstration does not pick up the bread at seed 0", "[sim][tasks][replay]") {
+  const HumanAndReplay r = human_then_replay("bread_picking", 0);
+  INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm");
+  CHECK(r.human.success);
+  CHECK_FALSE(r.replay.success);
+}
+
+TEST_CASE("open-loop replay slides the paper less far than the human at seed 0", "[sim][tasks][replay]") {
+  // Not below the 8 cm threshold at every seed: see docs/sim_tasks_gap.md.
+  const HumanAndReplay r = human_then_replay("paper_sliding", 0);
+  INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm");
+  CHECK(r.human.success);
+  CHECK(r.replay.measure < r.human.measure - 2.0);
 }

@@ -1,9 +1,9 @@
 #pragma once
 // Simulated human demonstrations: the scripted hand (human_hand.hpp) performs a task in its
 // MuJoCo scene while the robot stays parked; the headset records the fingertips in its own frame
-// (bias and noise, ~60 Hz), the camera films at its own rate, and the result is saved in the
-// project's demonstration format (docs/demonstration_format.md) with its calibration, whose world
-// frame is the table marker's. simulation.json beside it keeps the ground truth (true H_OW, the
+// (a depth bias, per-finger bias and noise, ~60 Hz), the camera films at its own rate, and the
+// result is saved in the project's demonstration format (docs/demonstration_format.md) with its
+// calibration, whose world frame is the table marker's. simulation.json beside it keeps the ground truth (true H_OW, the
 // drawn errors, the object's trajectory and the success measure) for tests and diagnosis.
 
 #include <cstdint>
@@ -84,7 +84,7 @@ template <RobotModel Robot>
         const Eigen::Vector3d p_w = scene.body_pose(human_fingertip_body(f)).translation();
         sample_true.segment<3>(3 * f) = p_w;
         const Eigen::Vector3d noise(normal(rng), normal(rng), normal(rng));
-        sample.segment<3>(3 * f) = H_WO * p_w + run.headset_errors.bias_m.col(f) + options.headset.noise_sigma_m * noise;
+        sample.segment<3>(3 * f) = H_WO * p_w + run.headset_errors.fingertip_offset_headset_m(f) + options.headset.noise_sigma_m * noise;
       }
       sample_times.push_back(scene.time_s());
       samples.push_back(sample);
@@ -169,6 +169,8 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
   for (int f = 0; f < k_human_fingers; ++f)
     bias.push_back({run.headset_errors.bias_m(0, f), run.headset_errors.bias_m(1, f), run.headset_errors.bias_m(2, f)});
   truth["fingertip_bias_headset_m"] = bias;
+  const Eigen::Vector3d depth = run.headset_errors.depth_bias_headset_m();
+  truth["fingertip_depth_bias_headset_m"] = {depth.x(), depth.y(), depth.z()};  // added to every finger, with its own bias
   nlohmann::json objects = nlohmann::json::array();
   for (const env::ObjectPose& o : run.initial_objects) objects.push_back({{"body", o.name}, {"pose_world", internal::pose_json(o.H_OW)}});
   truth["initial_objects"] = objects;

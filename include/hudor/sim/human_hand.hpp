@@ -109,8 +109,9 @@ inline void set_human_fingertips(const mjModel* m, mjData* d, const Eigen::Matri
 }
 
 /// The headset's hand tracking: fingertip estimates in the headset frame at rate_hz, with a
-/// constant per-finger bias and white noise (both in the headset frame), and the headset-to-world
-/// calibration a user would get (the true H_OW perturbed by calibration_error).
+/// depth bias along the headset's optical axis, a constant per-finger bias and white noise (all in
+/// the headset frame), and the headset-to-world calibration a user would get (the true H_OW
+/// perturbed by calibration_sigma_m and calibration_sigma_rad; it knows nothing of the depth bias).
 struct HeadsetModel {
   Eigen::Isometry3d H_OW = default_headset_pose();  // true headset -> world
   double rate_hz = 60.0;
@@ -118,6 +119,18 @@ struct HeadsetModel {
   double noise_sigma_m = 0.0015;      // per sample and axis
   double calibration_sigma_m = 0.003; // translation error of the H_OW the user estimates
   double calibration_sigma_rad = 0.005;
+  /// The systematic depth error of egocentric, camera-based hand tracking (m, positive: the
+  /// estimate sits nearer the headset than the true fingertip, along the headset's +z, i.e.
+  /// against its forward -z), shared by all fingers and constant over a demonstration. Cameras on
+  /// a headset resolve depth worst of the three axes: stereo from a few-centimetre baseline, or
+  /// monocular depth from a prior on the hand's size, so a hand smaller or larger than the prior
+  /// is placed consistently too near or too far. Errors of the order of 1-2 cm on fingertips are
+  /// the figure commonly given for Quest-class hand tracking (an order of magnitude, not a
+  /// measurement of ours); 15 mm sits in that range, and with the default headset pose it lifts
+  /// the estimate by about 11 mm and moves it about 10 mm towards the person (+x).
+  double depth_bias_m = 0.015;
+  /// Spread of depth_bias_m between demonstrations (m); 0 keeps it fixed at depth_bias_m.
+  double depth_bias_sigma_m = 0.0;
 
   /// Above the table on the far side from the robot, looking down at the task area.
   static Eigen::Isometry3d default_headset_pose() {
@@ -139,6 +152,12 @@ struct HeadsetModel {
 struct HeadsetErrors {
   Eigen::Matrix<double, 3, k_human_fingers> bias_m = Eigen::Matrix<double, 3, k_human_fingers>::Zero();
   Eigen::Isometry3d H_OW_estimated = Eigen::Isometry3d::Identity();
+  double depth_bias_m = 0.0;  // towards the headset along its optical axis (HeadsetModel::depth_bias_m)
+
+  /// The depth bias as a vector in the headset frame (m): along +z, the optical axis towards the headset.
+  [[nodiscard]] Eigen::Vector3d depth_bias_headset_m() const { return Eigen::Vector3d(0.0, 0.0, depth_bias_m); }
+  /// What the headset adds to finger f's true position in its frame, before the noise (m).
+  [[nodiscard]] Eigen::Vector3d fingertip_offset_headset_m(int f) const { return bias_m.col(f) + depth_bias_headset_m(); }
 
   [[nodiscard]] static HeadsetErrors draw(const HeadsetModel& model, std::mt19937_64& rng) {
     std::normal_distribution<double> normal(0.0, 1.0);
@@ -150,6 +169,8 @@ struct HeadsetErrors {
     e.H_OW_estimated = model.H_OW;
     e.H_OW_estimated.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix() * model.H_OW.linear();
     e.H_OW_estimated.translation() += model.calibration_sigma_m * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    // Drawn last: spreading it changes none of the draws above.
+    e.depth_bias_m = model.depth_bias_m + (model.depth_bias_sigma_m > 0.0 ? model.depth_bias_sigma_m * normal(rng) : 0.0);
     return e;
   }
 };
