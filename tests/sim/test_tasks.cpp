@@ -290,8 +290,9 @@ struct HumanAndReplay {
 };
 
 // hudor-make-demo then hudor-replay, in memory (no video): the scripted human's run, and the open-loop
-// replay of its retargeted demonstration in a fresh scene from the same initial objects.
-HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed) {
+// replay of its retargeted demonstration in a fresh scene from the same initial objects, observed
+// through replay_task (the task itself if null).
+HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed, const sim::SimTask* replay_task = nullptr) {
   TaskScene scene(name);
   sim::HumanDemoOptions options;
   options.seed = seed;
@@ -313,27 +314,57 @@ HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed) {
     out.ik_failures += f.ik_status != hudor::retarget::IkStatus::converged || !f.velocity_ok;
     trajectory.push_back(f.q);
   }
-  const sim::ReplayOutcome replay = sim::replay_open_loop(safety, *scene.task, q_home, run.initial_objects, trajectory);
+  const sim::SimTask& observer = replay_task ? *replay_task : *scene.task;
+  const sim::ReplayOutcome replay = sim::replay_open_loop(safety, observer, q_home, run.initial_objects, trajectory);
   CHECK(replay.refusals.empty());
   out.replay = replay.result;
-  INFO(name << " seed " << seed << ": human " << out.human.measure << ", replay " << out.replay.measure << " " << d.success_unit << ", "
-            << out.ik_failures << " IK failures");
   return out;
 }
+
+// Paper sliding that also counts, at every observation, the contacts of the sheet with the
+// robot's fingertip pads and with the rest of the robot.
+class ContactCountingPaperTask : public sim::PaperSlidingTask {
+ public:
+  using PaperSlidingTask::PaperSlidingTask;
+  mutable int tip_contacts = 0;
+  mutable int other_robot_contacts = 0;
+
+  [[nodiscard]] sim::TaskState observe(const sim::MujocoScene& scene) const override {
+    const mjModel* m = scene.model();
+    const mjData* d = scene.data();
+    const int paper = scene.body_id("paper");
+    for (int c = 0; c < d->ncon; ++c) {
+      const int b1 = m->geom_bodyid[d->contact[c].geom1];
+      const int b2 = m->geom_bodyid[d->contact[c].geom2];
+      if (b1 != paper && b2 != paper) continue;
+      const std::string other = mj_id2name(m, mjOBJ_BODY, b1 == paper ? b2 : b1);
+      if (other.size() > 4 && other.compare(other.size() - 4, 4, "_tip") == 0) {
+        ++tip_contacts;
+      } else if (other.rfind("allegro_", 0) == 0 || other.rfind("j2n6s300_", 0) == 0) {
+        ++other_robot_contacts;
+      }
+    }
+    return PaperSlidingTask::observe(scene);
+  }
+};
 
 }  // namespace
 
 TEST_CASE("open-loop replay of the human's demonstration does not pick up the bread at seed 0", "[sim][tasks][replay]") {
   const HumanAndReplay r = human_then_replay("bread_picking", 0);
-  INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm");
+  INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm, " << r.ik_failures << " IK failures");
   CHECK(r.human.success);
   CHECK_FALSE(r.replay.success);
 }
 
-TEST_CASE("open-loop replay slides the paper less far than the human at seed 0", "[sim][tasks][replay]") {
-  // Not below the 8 cm threshold at every seed: see docs/sim_tasks_gap.md.
-  const HumanAndReplay r = human_then_replay("paper_sliding", 0);
-  INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm");
+TEST_CASE("in the open-loop replay of paper sliding at seed 0 the robot's fingertips never touch the sheet", "[sim][tasks][replay]") {
+  // The human's contact is not reproduced: the pads the human pressed on the sheet are replayed
+  // about 11 mm higher (the headset's depth bias), and the fingertip-only IK poses the fingers with
+  // their links below the tips, so the links meet the sheet first (docs/sim_tasks_gap.md).
+  const ContactCountingPaperTask counting(description("paper_sliding"));
+  const HumanAndReplay r = human_then_replay("paper_sliding", 0, &counting);
+  INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm; sheet contacts: " << counting.tip_contacts
+                << " with fingertips, " << counting.other_robot_contacts << " with other robot links");
   CHECK(r.human.success);
-  CHECK(r.replay.measure < r.human.measure - 2.0);
+  CHECK(counting.tip_contacts == 0);
 }
