@@ -121,13 +121,14 @@ struct HeadsetModel {
   double calibration_sigma_rad = 0.005;
   /// The systematic depth error of egocentric, camera-based hand tracking (m, positive: the
   /// estimate sits nearer the headset than the true fingertip, along the headset's +z, i.e.
-  /// against its forward -z), shared by all fingers and constant over a demonstration. Cameras on
-  /// a headset resolve depth worst of the three axes: stereo from a few-centimetre baseline, or
-  /// monocular depth from a prior on the hand's size, so a hand smaller or larger than the prior
-  /// is placed consistently too near or too far. Errors of the order of 1-2 cm on fingertips are
-  /// the figure commonly given for Quest-class hand tracking (an order of magnitude, not a
-  /// measurement of ours); 15 mm sits in that range, and with the default headset pose it lifts
-  /// the estimate by about 11 mm and moves it about 10 mm towards the person (+x).
+  /// against its forward -z), shared by all fingers and constant over a demonstration. Putting the
+  /// error along the viewing axis is our modelling assumption: headset cameras resolve depth worst
+  /// (a few-centimetre stereo baseline, or a prior on the hand's size). The size: Abdlkarim et al.
+  /// (Behav. Res. Methods 56:1052, 2023, doi 10.3758/s13428-022-02051-8) measured a mean
+  /// fingertip position error of 1.1 cm for the Meta Quest 2 against fixed targets; 15 mm is
+  /// somewhat above it for the occlusions of manipulation (an assumption, not a measurement).
+  /// With the default headset pose it lifts the estimate about 11 mm and moves it about 10 mm
+  /// towards the person (+x).
   double depth_bias_m = 0.015;
   /// Spread of depth_bias_m between demonstrations (m); 0 keeps it fixed at depth_bias_m.
   double depth_bias_sigma_m = 0.0;
