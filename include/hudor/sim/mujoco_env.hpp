@@ -4,9 +4,12 @@
 // control period; the camera runs at its own rate (frame_period_s): the state at each frame
 // instant is kept and rendered offscreen (OSMesa) only when camera_frame() asks for it.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "hudor/env/environment.hpp"
@@ -21,6 +24,11 @@ namespace hudor::sim {
 struct ActuatorGains {
   double error_at_effort_rad = 0.05;
   double armature_per_effort_s2 = 0.002;  // kg m^2 per N m
+  /// Joints whose name starts with a prefix get at most this effort (N m) instead of the model's.
+  /// The default caps the Allegro's joints near the real hand's stall torque (about 0.7 N m per
+  /// joint, Wonik's v4 specification), not robots/'s 15 N m, which would let a position target
+  /// pressed into an object push with hundreds of newtons.
+  std::vector<std::pair<std::string, double>> effort_caps{{"allegro_joint_", 0.7}};
 };
 
 struct MujocoEnvOptions {
@@ -35,7 +43,10 @@ template <RobotModel Robot>
 [[nodiscard]] std::vector<ActuatorSpec> actuators_for(const ActuatorGains& gains) {
   std::vector<ActuatorSpec> out;
   for (int i = 0; i < Robot::dof; ++i) {
-    const double effort = Robot::effort_limits[static_cast<std::size_t>(i)];
+    double effort = Robot::effort_limits[static_cast<std::size_t>(i)];
+    const std::string_view joint = Robot::joint_names[static_cast<std::size_t>(i)];
+    for (const auto& [prefix, cap] : gains.effort_caps)
+      if (joint.substr(0, prefix.size()) == prefix) effort = std::min(effort, cap);
     out.push_back({std::string(Robot::joint_names[static_cast<std::size_t>(i)]), effort / gains.error_at_effort_rad, effort,
                    effort * gains.armature_per_effort_s2});
   }
