@@ -9,6 +9,7 @@
 // x [x, y, z].
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -28,6 +29,8 @@ struct TaskDescription {
   std::string text_prompt;  // what a segmenter is asked for, e.g. "blue paper"
   std::string object_body;  // the MuJoCo body whose motion the reward tracks
   Eigen::Vector3d object_rgb = Eigen::Vector3d::Zero();  // its colour (0..1), distinct per task
+  std::string mask_hsv;                 // the colour-mask prompt, "h,s,v:h,s,v" (OpenCV HSV, H 0-180)
+  double object_surface_height_m = 0.0; // height of the object's visible top above the table
   // Exploration of the residual policy.
   double residual_limit_m = 0.0;
   Eigen::Matrix<double, 12, 1> exploration_mask = Eigen::Matrix<double, 12, 1>::Zero();  // 1: explored
@@ -109,6 +112,11 @@ Eigen::Matrix<double, N, 1> task_vector(const nlohmann::json& j, const std::stri
   d.text_prompt = task_field<std::string>(j, "text_prompt", file);
   d.object_body = task_field<std::string>(j, "object.body", file);
   d.object_rgb = task_vector<3>(j, "object.rgb", file);
+  d.mask_hsv = task_field<std::string>(j, "object.mask_hsv", file);
+  d.object_surface_height_m = task_field<double>(j, "object.surface_height_m", file);
+  if (!(d.object_surface_height_m >= 0.0) || !std::isfinite(d.object_surface_height_m))
+    throw SimError(file + ": field 'object.surface_height_m' = " + std::to_string(d.object_surface_height_m) +
+                   " is not a finite height >= 0");
   d.residual_limit_m = task_field<double>(j, "exploration.residual_limit_m", file);
   if (!(d.residual_limit_m > 0.0))
     throw SimError(file + ": field 'exploration.residual_limit_m' = " + std::to_string(d.residual_limit_m) + " is not positive");
