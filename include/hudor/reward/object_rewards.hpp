@@ -153,6 +153,14 @@ class EpisodeRewardScaler {
     rewards *= static_cast<typename Derived::Scalar>(scale_);
   }
   [[nodiscard]] bool calibrated() const { return calibrated_; }
+  /// Restores a saved state (a resumed run scales like the run it continues); throws RewardError
+  /// for a scale that is not finite and positive.
+  void restore(bool calibrated, double scale) {
+    if (!(scale > 0) || !std::isfinite(scale))
+      throw RewardError("EpisodeRewardScaler: field 'scale': " + std::to_string(scale) + ", expected a finite positive scale");
+    calibrated_ = calibrated;
+    scale_ = calibrated ? scale : 1.0;
+  }
   /// The fixed scale (1 until calibrated).
   [[nodiscard]] double scale() const { return scale_; }
 
