@@ -1,0 +1,167 @@
+#pragma once
+// The tracker adapter of a rollout: the object's colour mask in the first frame gives the query
+// points, a point tracker follows them frame by frame as the episode runs (HuDOR tracks online,
+// at the control rate), and the adapter keeps the T x N tracks for the reward and the observation
+// features the residual policy sees (the object's centroid and its motion since the first frame,
+// both normalised by the image size). Also: where a detected object sits on the table, for the
+// spatial-generalisation offset.
+
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "hudor/env/environment.hpp"
+#include "hudor/pipeline/error.hpp"
+#include "hudor/reward/object_motion.hpp"
+#include "hudor/tracking/mask.hpp"
+#include "hudor/tracking/point_tracker.hpp"
+#include "hudor/tracking/query_points.hpp"
+
+namespace hudor::pipeline {
+
+/// How the object is found and followed.
+struct ObjectObserverOptions {
+  tracking::HsvRange mask_hsv;  ///< the colour-mask prompt of the first frame
+  int grid_size = 50;           ///< query grid (grid_query_points): the reference uses 50 to 100
+  int min_mask_pixels = 50;     ///< a smaller first-frame mask means the object was not found
+  int min_visible_points = 3;   ///< fewest points for a motion (reward::MotionOptions)
+};
+
+/// The object mask of a first frame (BGR); throws PipelineError naming `what` when it holds fewer
+/// than min_mask_pixels pixels (the object is not in view, or the prompt is wrong).
+[[nodiscard]] inline cv::Mat object_mask(const cv::Mat& bgr, const ObjectObserverOptions& options, const std::string& what) {
+  cv::Mat mask;
+  try {
+    mask = tracking::HsvSegmenter(options.mask_hsv).segment(bgr);
+  } catch (const hudor::Error& e) {
+    throw PipelineError(what + ": the object is not in view or field 'mask_hsv' misses it: " + e.what());
+  }
+  const int pixels = cv::countNonZero(mask);
+  if (pixels < options.min_mask_pixels)
+    throw PipelineError(what + ": the object mask of the first frame has " + std::to_string(pixels) + " pixels (fewer than " +
+                        std::to_string(options.min_mask_pixels) + "): the object is not in view or field 'mask_hsv' misses it");
+  return mask;
+}
+
+/// The mask's centroid (px).
+[[nodiscard]] inline Eigen::Vector2d mask_centroid_px(const cv::Mat& mask) {
+  const cv::Moments m = cv::moments(mask, true);
+  if (m.m00 <= 0) throw PipelineError("mask_centroid_px: empty mask");
+  return {m.m10 / m.m00, m.m01 / m.m00};
+}
+
+/// The world point (m) where the camera ray through pixel px meets the horizontal plane z = plane_z_m
+/// (world z up). Throws PipelineError if the ray does not point down at the plane.
+[[nodiscard]] inline Eigen::Vector3d back_project_to_plane(const env::CameraInfo& camera, const Eigen::Vector2d& px, double plane_z_m) {
+  const env::CameraIntrinsics& k = camera.intrinsics;
+  const Eigen::Vector3d ray_c((px.x() - k.cx) / k.fx, (px.y() - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d ray_w = camera.H_CW.linear() * ray_c;
+  const Eigen::Vector3d origin = camera.H_CW.translation();
+  if (!(ray_w.z() < 0) || !(origin.z() > plane_z_m))
+    throw PipelineError("back_project_to_plane: the ray through pixel (" + std::to_string(px.x()) + ", " + std::to_string(px.y()) +
+                        ") does not meet the plane z = " + std::to_string(plane_z_m) + " m in front of the camera");
+  const double s = (plane_z_m - origin.z()) / ray_w.z();
+  return origin + s * ray_w;
+}
+
+/// Follows one object through an episode with Tracker (a tracking::PointTracker on BGR cv::Mat).
+/// begin() finds the object and starts the tracks; add() tracks the next frame. The tracks and
+/// the per-frame features are preallocated for max_frames.
+template <tracking::PointTracker Tracker>
+class ObjectObserver {
+ public:
+  ObjectObserver(Tracker tracker, ObjectObserverOptions options, int max_frames)
+      : tracker_(std::move(tracker)), options_(std::move(options)), max_frames_(max_frames) {
+    if (max_frames < 1) throw PipelineError("ObjectObserver: max_frames = " + std::to_string(max_frames) + " must be at least 1");
+    if (options_.grid_size < 2) throw PipelineError("ObjectObserverOptions: field 'grid_size' = " + std::to_string(options_.grid_size));
+  }
+
+  /// Finds the object in the first frame (BGR) and starts the tracks; `what` names the episode in errors.
+  void begin(const cv::Mat& first_bgr, const std::string& what) {
+    const cv::Mat mask = object_mask(first_bgr, options_, what);
+    centroid_px_ = mask_centroid_px(mask);
+    const Eigen::Matrix2Xf queries = tracking::grid_query_points(mask, options_.grid_size);
+    if (queries.cols() < options_.min_visible_points)
+      throw PipelineError(what + ": " + std::to_string(queries.cols()) + " query points on the object, fewer than " +
+                          std::to_string(options_.min_visible_points) + " (raise field 'grid_size')");
+    tracker_.initialize(first_bgr, queries);
+    width_ = first_bgr.cols;
+    height_ = first_bgr.rows;
+    tracks_ = tracking::PointTracksf(max_frames_, static_cast<int>(queries.cols()));
+    pair_ = tracking::PointTracksf(2, static_cast<int>(queries.cols()));
+    workspace_ = reward::MotionWorkspace<float>(static_cast<int>(queries.cols()));
+    frames_ = 0;
+    what_ = what;
+    record();
+  }
+
+  /// Tracks the next frame (BGR). Throws PipelineError past max_frames.
+  void add(const cv::Mat& bgr) {
+    if (frames_ >= max_frames_) throw PipelineError(what_ + ": more than " + std::to_string(max_frames_) + " frames to track");
+    tracker_.update(bgr);
+    record();
+  }
+
+  /// The tracks so far (frames() x N).
+  [[nodiscard]] tracking::PointTracksf tracks() const {
+    tracking::PointTracksf out(frames_, tracks_.num_points());
+    out.positions = tracks_.positions.leftCols(static_cast<Eigen::Index>(frames_) * tracks_.num_points());
+    out.visible = tracks_.visible.topRows(frames_);
+    return out;
+  }
+  [[nodiscard]] int frames() const { return frames_; }
+  [[nodiscard]] int num_points() const { return tracks_.num_points(); }
+  /// The first frame's mask centroid (px).
+  [[nodiscard]] const Eigen::Vector2d& first_centroid_px() const { return centroid_px_; }
+  /// The centroid of the latest frame's point estimates, normalised by the image size (x / width, y / height).
+  [[nodiscard]] const Eigen::Vector2f& centroid() const { return centroid_; }
+  /// The object motion of the latest frame since the first (normalised translation x, y; rotation term).
+  [[nodiscard]] const Eigen::Vector3f& motion() const { return motion_; }
+  /// False when the latest frame had too few points visible for a motion (motion() then holds the last good one).
+  [[nodiscard]] bool motion_ok() const { return motion_ok_; }
+  [[nodiscard]] reward::MotionOptions motion_options() const {
+    reward::MotionOptions m;
+    m.min_visible_points = options_.min_visible_points;
+    m.normalisation = reward::ImageNormalisation{static_cast<double>(width_), static_cast<double>(height_), 2.0 * std::numbers::pi};
+    return m;
+  }
+
+ private:
+  void record() {
+    const int t = frames_++;
+    tracks_.frame(t) = tracker_.positions();
+    tracks_.visible.row(t) = tracker_.visible().transpose();
+    // The centroid of every point's estimate: occluded points at the tracker's estimates (the rigid
+    // tracker carries them with the object's fitted motion), as the rewards score them.
+    const Eigen::Vector2f mean = tracker_.positions().rowwise().mean();
+    centroid_ = Eigen::Vector2f(mean.x() / static_cast<float>(width_), mean.y() / static_cast<float>(height_));
+    // The motion of this frame against the first: object_motion over the pair (frame 0, frame t).
+    pair_.frame(0) = tracks_.frame(0);
+    pair_.visible.row(0).setConstant(true);  // every estimate, as the rewards (RewardSettings::use_occluded_estimates)
+    pair_.frame(1) = tracks_.frame(t);
+    pair_.visible.row(1).setConstant(true);
+    Eigen::Matrix<float, 3, 2> m = Eigen::Matrix<float, 3, 2>::Zero();
+    const reward::MotionResult result = reward::object_motion(pair_, motion_options(), workspace_, m);
+    motion_ok_ = result.ok();
+    if (motion_ok_) motion_ = m.col(1);
+  }
+
+  Tracker tracker_;
+  ObjectObserverOptions options_;
+  int max_frames_;
+  int frames_ = 0;
+  int width_ = 0, height_ = 0;
+  std::string what_;
+  tracking::PointTracksf tracks_, pair_;
+  reward::MotionWorkspace<float> workspace_;
+  Eigen::Vector2d centroid_px_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2f centroid_ = Eigen::Vector2f::Zero();
+  Eigen::Vector3f motion_ = Eigen::Vector3f::Zero();
+  bool motion_ok_ = true;
+};
+
+}  // namespace hudor::pipeline

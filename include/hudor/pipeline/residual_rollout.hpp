@@ -1,0 +1,195 @@
+#pragma once
+// One episode of HuDOR's online residual RL against any env::Environment (the MuJoCo scenes, a
+// recorded session, a real JACO + Allegro behind the same interface), always through a
+// env::SafetyLayer: the robot is reset, moves from home to the first replayed fingertip targets
+// within its velocity limits, and from then on, once per control period,
+//   a_t = a_r,t + offset + mask * L * pi(obs_t)      (policy::ResidualPolicy; none: open-loop replay)
+//   q_t = IK(a_t), warm-started from q_{t-1}, inside the joint limits and the velocity box
+// is sent; the camera frame after each command is tracked online (ObjectObserver), which gives the
+// policy its object features and the reward its tracks.
+//
+// Frames: frame 0 is the one after the approach (the robot at a_r,0, as the human's hand is in the
+// human reference's frame 0); frame t follows command t, t = 1 .. T-1. The rewards of frames 1..T-1
+// belong to the actions 1..T-1.
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "hudor/env/environment.hpp"
+#include "hudor/env/safety.hpp"
+#include "hudor/kinematics/configuration.hpp"
+#include "hudor/pipeline/error.hpp"
+#include "hudor/pipeline/object_observer.hpp"
+#include "hudor/policy/residual_policy.hpp"
+#include "hudor/retarget/damped_least_squares_ik.hpp"
+
+namespace hudor::pipeline {
+
+/// What an episode replays: the robot's home, the objects' start, the replayed fingertip targets
+/// a_r (robot base frame, m, one per control step) and an offset added to all of them (the
+/// spatial-generalisation shift of the detected object, robot base frame, m).
+template <RobotModel Robot>
+struct RolloutPlan {
+  Configuration<Robot> q_home = Configuration<Robot>::Zero();
+  std::vector<env::ObjectPose> objects;
+  std::vector<TipPositions<Robot>> targets;
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+};
+
+/// Wall-clock time of an episode's parts (s).
+struct RolloutTimes {
+  double physics_s = 0, render_s = 0, tracking_s = 0, ik_s = 0, policy_s = 0;
+};
+
+/// What one episode did.
+template <RobotModel Robot>
+struct RolloutRecord {
+  std::vector<cv::Mat> frames;  ///< T BGR frames (frame 0 after the approach)
+  tracking::PointTracksf tracks;  ///< T x N
+  /// obs_t for t = 1 .. T-1 (before action t) and the final one after the last frame: T entries.
+  std::vector<policy::ResidualObservation<float>> observations;
+  Eigen::Matrix<double, 12, Eigen::Dynamic> residual_m;  ///< a_t - a_r,t - offset, t = 1 .. T-1 (columns)
+  int ik_not_converged = 0;        ///< steps whose IK stopped before converging (within the box)
+  double worst_ik_residual_m = 0;  ///< the largest fingertip error of a step's IK
+  long approach_steps = 0;
+  std::vector<std::string> refusals;  ///< the safety layer's reports of refused commands
+  RolloutTimes times;
+  [[nodiscard]] int steps() const { return static_cast<int>(frames.size()) - 1; }
+};
+
+/// How the residual is chosen.
+enum class ResidualMode {
+  replay,  ///< no residual: the open-loop replay (with the offset)
+  explore, ///< training: the policy with its exploration, steps recorded for learning
+  eval,    ///< the policy's mean action, nothing recorded
+};
+
+namespace internal {
+
+[[nodiscard]] inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The environment's latest camera frame as an 8-bit BGR cv::Mat (a copy).
+inline void to_bgr(const env::RgbImage& rgb, cv::Mat& bgr) {
+  const cv::Mat view(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data()));
+  cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
+}
+
+}  // namespace internal
+
+/// The fingertip targets as the 12-vector of the residual policy ([index, middle, ring, thumb] x xyz).
+template <RobotModel Robot>
+[[nodiscard]] Eigen::Matrix<float, 12, 1> stacked(const TipPositions<Robot>& tips) {
+  static_assert(Robot::num_tips == 4, "the residual policy acts on four fingertips");
+  return tips.template cast<float>().reshaped();
+}
+
+/// Runs one episode (see the file comment). policy may be null only in ResidualMode::replay.
+/// after_command(env) is called after the reset and after every command (e.g. to record the
+/// task's success state). Throws PipelineError if the object is not found in frame 0.
+template <class Env, class Tracker, class AfterCommand>
+  requires env::Environment<Env>
+[[nodiscard]] RolloutRecord<typename Env::Robot> run_rollout(env::SafetyLayer<Env>& safety, const RolloutPlan<typename Env::Robot>& plan,
+                                                             ObjectObserver<Tracker>& observer, policy::ResidualPolicy<float>* policy,
+                                                             ResidualMode mode, AfterCommand&& after_command,
+                                                             const std::string& what = "episode") {
+  using Robot = typename Env::Robot;
+  using Clock = std::chrono::steady_clock;
+  if (plan.targets.size() < 2) throw PipelineError(what + ": the plan has " + std::to_string(plan.targets.size()) + " steps, needs at least 2");
+  if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
+  RolloutRecord<Robot> out;
+  const int steps = static_cast<int>(plan.targets.size());
+  out.residual_m.setZero(12, steps - 1);
+  const retarget::JointBounds<Robot> limits = retarget::JointBounds<Robot>::from_model();
+  const env::SafetyLimits<Robot>& safe = safety.limits();
+  const Configuration<Robot> max_step = 0.95 * safe.max_velocity * safe.control_period_s;
+  const auto offset_tips = [&](const TipPositions<Robot>& tips) {
+    return TipPositions<Robot>(tips.colwise() + plan.offset_m);
+  };
+  const auto timed = [](double& acc, auto&& f) {
+    const auto t0 = Clock::now();
+    f();
+    acc += internal::seconds_since(t0);
+  };
+  long commands = 0;
+  const auto send = [&](const Configuration<Robot>& q) {
+    timed(out.times.physics_s, [&] {
+      const auto& report = safety.send_joint_targets(q);
+      if (report.refused()) out.refusals.push_back(what + ": command " + std::to_string(commands) + ": " + report.describe());
+    });
+    ++commands;
+    after_command(safety.inner());
+  };
+  const auto grab = [&] {
+    cv::Mat bgr;
+    timed(out.times.render_s, [&] { internal::to_bgr(safety.camera_frame().image, bgr); });
+    return bgr;
+  };
+
+  safety.reset({plan.q_home, plan.objects});
+  after_command(safety.inner());
+  // The first configuration from home, with reproducible restarts if home does not converge.
+  retarget::DampedLeastSquaresOptions<Robot> first_options;
+  first_options.restarts.max_restarts = 50;
+  const retarget::DampedLeastSquaresIk<Robot> first_ik(first_options);
+  const retarget::DampedLeastSquaresIk<Robot> ik;
+  Configuration<Robot> q0;
+  timed(out.times.ik_s, [&] { q0 = first_ik.solve(offset_tips(plan.targets.front()), plan.q_home).q; });
+  // The approach: a straight line in joint space within the velocity limits, ending on q0.
+  const Configuration<Robot> delta = q0 - plan.q_home;
+  const long periods = std::max(1L, static_cast<long>(std::ceil(delta.cwiseAbs().cwiseQuotient(max_step).maxCoeff())));
+  for (long k = 1; k <= periods; ++k) {
+    send(Configuration<Robot>(k == periods ? q0 : Configuration<Robot>(plan.q_home + delta * (static_cast<double>(k) / static_cast<double>(periods)))));
+    ++out.approach_steps;
+  }
+  out.frames.reserve(static_cast<std::size_t>(steps));
+  out.frames.push_back(grab());
+  timed(out.times.tracking_s, [&] { observer.begin(out.frames.back(), what); });
+
+  const auto observation = [&](int t) {
+    policy::ResidualObservation<float> obs;
+    const int k = std::min(t, steps - 1);
+    obs.replayed_fingertips = stacked<Robot>(offset_tips(plan.targets[static_cast<std::size_t>(k)]));
+    obs.fingertip_change = stacked<Robot>(plan.targets[static_cast<std::size_t>(k)]) -
+                           stacked<Robot>(plan.targets[static_cast<std::size_t>(std::max(0, k - 1))]);
+    obs.object_centroid = observer.centroid();
+    obs.object_motion = observer.motion();
+    return obs;
+  };
+  if (policy != nullptr && mode == ResidualMode::explore) policy->begin_episode();
+  Configuration<Robot> q_prev = safety.hold_target();
+  for (int t = 1; t < steps; ++t) {
+    const policy::ResidualObservation<float> obs = observation(t);
+    out.observations.push_back(obs);
+    TipPositions<Robot> targets = offset_tips(plan.targets[static_cast<std::size_t>(t)]);
+    if (mode != ResidualMode::replay) {
+      // The policy's a = a_r + residual, rebuilt in double from its (float) residual.
+      timed(out.times.policy_s, [&] { static_cast<void>(policy->act(obs, mode == ResidualMode::eval)); });
+      out.residual_m.col(t - 1) = policy->residual().template cast<double>();
+      targets += out.residual_m.col(t - 1).reshaped(3, 4);
+    }
+    retarget::JointBounds<Robot> box;
+    box.lower = limits.lower.cwiseMax(q_prev - max_step);
+    box.upper = limits.upper.cwiseMin(q_prev + max_step);
+    retarget::IkResult<Robot> result;
+    timed(out.times.ik_s, [&] { result = ik.solve(targets, q_prev, box); });
+    out.ik_not_converged += result.status != retarget::IkStatus::converged;
+    out.worst_ik_residual_m = std::max(out.worst_ik_residual_m, static_cast<double>(result.residual_m));
+    send(result.q);
+    q_prev = safety.hold_target();
+    out.frames.push_back(grab());
+    timed(out.times.tracking_s, [&] { observer.add(out.frames.back()); });
+  }
+  out.observations.push_back(observation(steps));
+  out.tracks = observer.tracks();
+  return out;
+}
+
+}  // namespace hudor::pipeline

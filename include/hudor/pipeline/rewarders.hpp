@@ -1,0 +1,172 @@
+#pragma once
+// The three rewards of the paper's comparison, behind one interface: HuDOR's object-motion reward
+// (the object's tracked motion against the human's), Point-OT (optimal transport between the
+// tracked point sets frame by frame) and Image-OT (optimal transport between the frames' image
+// features, FISH / ROT style). Each compares one robot episode (its frames and tracks) with the
+// human reference computed once from the demonstration, and all three share the reference code's
+// automatic scale (after the first non-zero episode, |sum r| = 10).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "hudor/pipeline/error.hpp"
+#include "hudor/reward/features.hpp"
+#include "hudor/reward/object_motion.hpp"
+#include "hudor/reward/object_rewards.hpp"
+#include "hudor/reward/ot_rewards.hpp"
+#include "hudor/tracking/point_tracks.hpp"
+
+namespace hudor::pipeline {
+
+enum class RewardKind { hudor, point_ot, image_ot };
+
+/// "hudor", "point_ot" or "image_ot" (the names of hudor-eval's JSON rows).
+[[nodiscard]] inline const char* reward_name(RewardKind kind) {
+  switch (kind) {
+    case RewardKind::hudor: return "hudor";
+    case RewardKind::point_ot: return "point_ot";
+    case RewardKind::image_ot: return "image_ot";
+  }
+  return "?";
+}
+[[nodiscard]] inline RewardKind parse_reward_kind(const std::string& name) {
+  for (const RewardKind k : {RewardKind::hudor, RewardKind::point_ot, RewardKind::image_ot})
+    if (name == reward_name(k)) return k;
+  throw PipelineError("reward '" + name + "' is not one of hudor, point_ot, image_ot");
+}
+
+/// An 8-bit BGR frame as the feature encoders' Image (0-1 floats, BGR order).
+[[nodiscard]] inline reward::Image to_feature_image(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw PipelineError("to_feature_image: expected a non-empty 8-bit BGR image");
+  reward::Image image;
+  image.channels = 3;
+  image.order = reward::ChannelOrder::bgr;
+  image.pixels.resize(bgr.rows, static_cast<Eigen::Index>(bgr.cols) * 3);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const std::uint8_t* row = bgr.ptr<std::uint8_t>(y);
+    for (int x = 0; x < bgr.cols * 3; ++x) image.pixels(y, x) = static_cast<float>(row[x]) / 255.0f;
+  }
+  return image;
+}
+
+/// HOG features of frames, one row each (the Image-OT input; a weight-free stand-in for the
+/// paper's ResNet-18 embedding).
+[[nodiscard]] inline Eigen::MatrixXf frame_features(const std::vector<cv::Mat>& frames) {
+  std::vector<reward::Image> images;
+  images.reserve(frames.size());
+  for (const cv::Mat& f : frames) images.push_back(to_feature_image(f));
+  return reward::encode_frames(reward::HogEncoder{}, images);
+}
+
+/// What the rewards compare against: the human video's frames at the control steps, the object's
+/// tracks through them, its motion and the frames' features.
+struct HumanReference {
+  tracking::PointTracksf tracks;
+  reward::ObjectMotionf motion;  ///< 3 x T, scored_motion of the tracks (EpisodeRewarder recomputes it with its settings)
+  Eigen::MatrixXf features;      ///< T x d (frame_features)
+  int width_px = 0, height_px = 0;
+  [[nodiscard]] int frames() const { return tracks.num_frames(); }
+};
+
+/// The task's reward settings (from its description file).
+struct RewardSettings {
+  reward::RewardOptions object{};  ///< rotation, last_frames, alignment (scale stays 1: the scaler sets it)
+  int min_visible_points = 3;
+  double target_total = -10.0;     ///< the reference's automatic scale
+  /// Score occluded points at the tracker's estimates (the rigid tracker carries them with the
+  /// object's fitted motion) instead of leaving them out. The reference does the same: it drops
+  /// CoTracker's visibility and uses every predicted track. Without it, a frame in which the hand
+  /// hides the object fails the episode's reward.
+  bool use_occluded_estimates = true;
+};
+
+/// The object motion of tracks as the rewards compute it (normalised by the image size; occluded
+/// points at their estimates when settings.use_occluded_estimates). Throws RewardError naming `what`.
+[[nodiscard]] inline reward::ObjectMotionf scored_motion(tracking::PointTracksf tracks, int width_px, int height_px,
+                                                        const RewardSettings& settings, const std::string& what) {
+  if (settings.use_occluded_estimates) tracks.visible.setConstant(true);
+  reward::MotionOptions m;
+  m.min_visible_points = settings.min_visible_points;
+  m.normalisation = reward::ImageNormalisation{static_cast<double>(width_px), static_cast<double>(height_px)};
+  return reward::object_motion(tracks, m, what);
+}
+
+/// One robot episode as the rewards see it: its frames (BGR) and the object's tracks through them.
+struct EpisodeObservations {
+  const std::vector<cv::Mat>* frames = nullptr;
+  const tracking::PointTracksf* tracks = nullptr;
+};
+
+/// The raw (unscaled) per-frame rewards of an episode (T_robot values, the truncated tail zero),
+/// and the auto-scaled ones. Throws PipelineError naming the episode when the object was lost.
+class EpisodeRewarder {
+ public:
+  EpisodeRewarder(RewardKind kind, HumanReference human, RewardSettings settings)
+      : kind_(kind), human_(std::move(human)), settings_(settings), scaler_(settings.target_total) {
+    if (settings_.use_occluded_estimates) human_.tracks.visible.setConstant(true);
+    human_.motion = scored_motion(human_.tracks, human_.width_px, human_.height_px, settings_, "human reference tracks");
+    if (human_.frames() < 2) throw PipelineError("EpisodeRewarder: the human reference has " + std::to_string(human_.frames()) + " frames");
+  }
+
+  [[nodiscard]] RewardKind kind() const { return kind_; }
+  [[nodiscard]] const HumanReference& human() const { return human_; }
+  [[nodiscard]] const reward::EpisodeRewardScaler& scaler() const { return scaler_; }
+  /// Restores the scaler (a resumed run must scale like the run it continues).
+  void restore_scale(bool calibrated, double scale) { scaler_.restore(calibrated, scale); }
+  /// Scales raw rewards in place (fixing the scale on the first non-zero episode).
+  void apply_scale(Eigen::VectorXd& rewards) { scaler_.apply(rewards); }
+
+  /// Per-frame rewards of the robot episode (one per robot frame), before scaling.
+  [[nodiscard]] Eigen::VectorXd raw_rewards(const EpisodeObservations& episode, const std::string& what) const {
+    tracking::PointTracksf robot = *episode.tracks;
+    if (settings_.use_occluded_estimates) robot.visible.setConstant(true);
+    const int t_robot = robot.num_frames();
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(t_robot);
+    try {
+      switch (kind_) {
+        case RewardKind::hudor: {
+          const reward::ObjectMotionf motion = scored_motion(robot, human_.width_px, human_.height_px, settings_, what + " (robot tracks)");
+          const Eigen::VectorXf r = reward::object_rewards(human_.motion, motion, settings_.object);
+          out.head(r.size()) = r.cast<double>();
+          break;
+        }
+        case RewardKind::point_ot: {
+          reward::PointOtOptions o;
+          o.normalisation = reward::ImageNormalisation{static_cast<double>(human_.width_px), static_cast<double>(human_.height_px)};
+          o.min_visible_points = settings_.min_visible_points;
+          o.alignment = settings_.object.alignment;
+          const Eigen::VectorXf r = reward::point_ot_rewards(human_.tracks, robot, o);
+          out.head(r.size()) = r.cast<double>();
+          break;
+        }
+        case RewardKind::image_ot: {
+          const Eigen::MatrixXf features = frame_features(*episode.frames);
+          const Eigen::VectorXf r = reward::image_ot_rewards(features, human_.features);
+          out.head(r.size()) = r.cast<double>();
+          break;
+        }
+      }
+    } catch (const hudor::Error& e) {
+      throw PipelineError(what + ": " + reward_name(kind_) + " reward: " + e.what());
+    }
+    return out;
+  }
+
+  /// The auto-scaled per-frame rewards (fixes the scale on the first non-zero episode).
+  [[nodiscard]] Eigen::VectorXd rewards(const EpisodeObservations& episode, const std::string& what) {
+    Eigen::VectorXd r = raw_rewards(episode, what);
+    scaler_.apply(r);
+    return r;
+  }
+
+ private:
+  RewardKind kind_;
+  HumanReference human_;
+  RewardSettings settings_;
+  reward::EpisodeRewardScaler scaler_;
+};
+
+}  // namespace hudor::pipeline

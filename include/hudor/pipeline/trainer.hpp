@@ -1,0 +1,178 @@
+#pragma once
+// The learning side of HuDOR's online residual RL: after each rollout the episode's frames and
+// object tracks are scored against the human reference (EpisodeRewarder), the rewards go to the
+// residual policy's learner, and the run is logged (CSV, one row an episode) and checkpointed
+// (policy, learner, replay buffer, exploration state and the reward scale, in one atomically
+// written file), so that --resume continues a run exactly where its last checkpoint left it.
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hudor/pipeline/error.hpp"
+#include "hudor/pipeline/residual_rollout.hpp"
+#include "hudor/pipeline/rewarders.hpp"
+#include "hudor/policy/checkpoint.hpp"
+#include "hudor/policy/residual_policy.hpp"
+
+namespace hudor::pipeline {
+
+/// One logged episode.
+struct EpisodeSummary {
+  int episode = 0;          ///< 1-based
+  double reward = 0;        ///< the scaled episode total the learner saw
+  double raw_reward = 0;    ///< before the automatic scale
+  bool success = false;
+  double measure = 0;       ///< the task's success measure
+  int steps = 0;
+  int ik_not_converged = 0;
+  long refused = 0;
+  RolloutTimes times;
+  double reward_s = 0, learning_s = 0, episode_s = 0;
+  double critic_loss = 0, actor_loss = 0;
+  std::int64_t global_step = 0;
+};
+
+inline constexpr const char* k_training_log_header =
+    "episode,reward,raw_reward,success,measure,steps,ik_not_converged,refused,physics_s,render_s,tracking_s,ik_s,policy_s,"
+    "reward_s,learning_s,episode_s,critic_loss,actor_loss,global_step";
+
+/// The CSV log of a training run. Opening it for a resumed run keeps the rows up to the
+/// checkpoint's episode and drops any later ones (written after the last checkpoint).
+class TrainingLog {
+ public:
+  TrainingLog(const std::filesystem::path& path, int keep_episodes) : path_(path) {
+    std::vector<std::string> kept;
+    if (keep_episodes > 0) {
+      std::ifstream in(path);
+      if (!in) throw PipelineError(path.string() + ": cannot read the log of the run to resume");
+      std::string line;
+      std::getline(in, line);
+      if (line != k_training_log_header) throw PipelineError(path.string() + ": line 1 is not the training log header");
+      int number = 1;
+      while (std::getline(in, line)) {
+        ++number;
+        const int episode = std::atoi(line.substr(0, line.find(',')).c_str());
+        if (episode < 1) throw PipelineError(path.string() + ": line " + std::to_string(number) + ": field 'episode' = '" + line.substr(0, line.find(',')) + "'");
+        if (episode <= keep_episodes) kept.push_back(line);
+      }
+      if (static_cast<int>(kept.size()) != keep_episodes)
+        throw PipelineError(path.string() + ": holds " + std::to_string(kept.size()) + " episodes, the checkpoint " + std::to_string(keep_episodes));
+    }
+    out_.open(path, std::ios::trunc);
+    if (!out_) throw PipelineError(path.string() + ": cannot write");
+    out_ << k_training_log_header << "\n";
+    for (const std::string& l : kept) out_ << l << "\n";
+    out_.flush();
+  }
+
+  void append(const EpisodeSummary& s) {
+    out_ << s.episode << ',' << std::setprecision(9) << s.reward << ',' << s.raw_reward << ',' << (s.success ? 1 : 0) << ',' << s.measure
+         << ',' << s.steps << ',' << s.ik_not_converged << ',' << s.refused << ',' << std::setprecision(5) << s.times.physics_s << ','
+         << s.times.render_s << ',' << s.times.tracking_s << ',' << s.times.ik_s << ',' << s.times.policy_s << ',' << s.reward_s << ','
+         << s.learning_s << ',' << s.episode_s << ',' << std::setprecision(6) << s.critic_loss << ',' << s.actor_loss << ','
+         << s.global_step << "\n";
+    out_.flush();
+    if (!out_) throw PipelineError(path_.string() + ": write failed");
+  }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+};
+
+/// "1m05s" style durations for progress lines.
+[[nodiscard]] inline std::string format_duration(double seconds) {
+  const long s = static_cast<long>(std::lround(std::max(0.0, seconds)));
+  std::ostringstream out;
+  if (s >= 3600) out << s / 3600 << "h" << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << "m";
+  else if (s >= 60) out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60 << "s";
+  else out << s << "s";
+  return out.str();
+}
+
+/// The residual policy, the rewarder and the episode count of one run.
+class ResidualTrainer {
+ public:
+  ResidualTrainer(const policy::ResidualPolicyConfig& config, EpisodeRewarder rewarder)
+      : policy_(config), rewarder_(std::move(rewarder)) {}
+
+  [[nodiscard]] policy::ResidualPolicy<float>& policy() { return policy_; }
+  [[nodiscard]] const EpisodeRewarder& rewarder() const { return rewarder_; }
+  [[nodiscard]] int episodes_done() const { return episodes_; }
+
+  /// Scores a finished exploration rollout, hands it to the learner and returns its summary.
+  template <RobotModel Robot>
+  [[nodiscard]] EpisodeSummary learn(const RolloutRecord<Robot>& rollout, bool success, double measure, const std::string& what) {
+    using Clock = std::chrono::steady_clock;
+    EpisodeSummary s;
+    s.episode = episodes_ + 1;
+    s.success = success;
+    s.measure = measure;
+    s.steps = rollout.steps();
+    s.ik_not_converged = rollout.ik_not_converged;
+    s.refused = static_cast<long>(rollout.refusals.size());
+    s.times = rollout.times;
+    auto t0 = Clock::now();
+    const EpisodeObservations observations{&rollout.frames, &rollout.tracks};
+    const Eigen::VectorXd raw = rewarder_.raw_rewards(observations, what);
+    Eigen::VectorXd scaled = raw;
+    rewarder_.apply_scale(scaled);
+    s.raw_reward = raw.tail(rollout.steps()).sum();
+    s.reward = scaled.tail(rollout.steps()).sum();
+    s.reward_s = internal::seconds_since(t0);
+    t0 = Clock::now();
+    // Frame t's reward (t = 1 .. T-1) belongs to action t.
+    const Eigen::VectorXd per_action = scaled.tail(rollout.steps());
+    policy_.end_episode(per_action, rollout.observations.back(), false);
+    s.learning_s = internal::seconds_since(t0);
+    s.critic_loss = policy_.learner().last_critic_loss();
+    s.actor_loss = policy_.learner().last_actor_loss();
+    s.global_step = policy_.global_step();
+    ++episodes_;
+    return s;
+  }
+
+  /// Writes the whole run state atomically (temp file, fsync, rename).
+  void save_checkpoint(const std::filesystem::path& path) const {
+    policy::CheckpointWriter w;
+    policy_.save(w, "residual_policy");
+    w.value("trainer.episodes", static_cast<std::int64_t>(episodes_));
+    w.value("trainer.reward_kind", static_cast<std::int64_t>(rewarder_.kind()));
+    w.value("trainer.scale_calibrated", static_cast<std::uint8_t>(rewarder_.scaler().calibrated()));
+    w.value("trainer.scale", rewarder_.scaler().scale());
+    w.write_file(path);
+  }
+  /// Loads a checkpoint written by save_checkpoint for the same reward and configuration; on any
+  /// error throws (PolicyError or PipelineError naming the file and the field), changing nothing.
+  void load_checkpoint(const std::filesystem::path& path) {
+    policy::CheckpointReader r(path);
+    policy::ResidualPolicy<float> staged(policy_);
+    staged.load(r, "residual_policy");
+    const auto episodes = r.value<std::int64_t>("trainer.episodes");
+    if (episodes < 0) throw r.error("trainer.episodes", "is negative");
+    const auto kind = r.value<std::int64_t>("trainer.reward_kind");
+    if (kind != static_cast<std::int64_t>(rewarder_.kind()))
+      throw PipelineError(path.string() + ": field 'trainer.reward_kind' = " + std::to_string(kind) + ": the checkpoint was trained with another reward than " +
+                          reward_name(rewarder_.kind()));
+    const bool calibrated = r.value<std::uint8_t>("trainer.scale_calibrated") != 0;
+    const double scale = r.value<double>("trainer.scale");
+    if (!(scale > 0) || !std::isfinite(scale)) throw r.error("trainer.scale", "is " + std::to_string(scale));
+    r.finish();
+    policy_ = std::move(staged);
+    episodes_ = static_cast<int>(episodes);
+    rewarder_.restore_scale(calibrated, scale);
+  }
+
+ private:
+  policy::ResidualPolicy<float> policy_;
+  EpisodeRewarder rewarder_;
+  int episodes_ = 0;
+};
+
+}  // namespace hudor::pipeline

@@ -1,0 +1,267 @@
+// The pipeline module without a simulator: back-projection, the object observer on synthetic
+// frames, the three rewards behind EpisodeRewarder against the reward module, the automatic scale,
+// the training log's resume rules, trainer checkpoints and PNG plots.
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "hudor/pipeline/object_observer.hpp"
+#include "hudor/pipeline/plot.hpp"
+#include "hudor/pipeline/rewarders.hpp"
+#include "hudor/pipeline/trainer.hpp"
+#include "hudor/tracking/rigid_tracker.hpp"
+#include "hudor_test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace pl = hudor::pipeline;
+using hudor::tracking::PointTracksf;
+
+constexpr int k_size = 240;
+
+pl::ObjectObserverOptions blue_options() {
+  pl::ObjectObserverOptions o;
+  o.mask_hsv = hudor::tracking::parse_hsv_range("100,120,80:125,255,255");
+  o.grid_size = 40;
+  return o;
+}
+
+// A grey frame with a 60 x 40 px blue checkerboard whose top-left corner is at (x, y).
+cv::Mat square_frame(double x, double y) {
+  cv::Mat frame(k_size, k_size, CV_8UC3, cv::Scalar(150, 152, 155));
+  const int cell = 10;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 6; ++c) {
+      const cv::Scalar colour = (r + c) % 2 ? cv::Scalar(255, 160, 90) : cv::Scalar(200, 60, 20);
+      // Sub-pixel placement through an affine warp of a crisp cell would be overkill: shift whole pixels.
+      const cv::Rect cell_rect(static_cast<int>(std::lround(x)) + c * cell, static_cast<int>(std::lround(y)) + r * cell, cell, cell);
+      cv::rectangle(frame, cell_rect, colour, cv::FILLED);
+    }
+  return frame;
+}
+
+// Tracks of `frames` frames and `points` points, point n of frame t at base_n + velocity * t.
+PointTracksf moving_tracks(int frames, int points, Eigen::Vector2f velocity) {
+  PointTracksf tracks(frames, points);
+  for (int t = 0; t < frames; ++t)
+    for (int n = 0; n < points; ++n)
+      tracks.point(t, n) = Eigen::Vector2f(50.0f + 7.0f * static_cast<float>(n % 5), 60.0f + 5.0f * static_cast<float>(n / 5)) +
+                           velocity * static_cast<float>(t);
+  tracks.visible.setConstant(true);
+  return tracks;
+}
+
+pl::HumanReference reference_from(const PointTracksf& tracks, int width, int height) {
+  pl::HumanReference h;
+  h.tracks = tracks;
+  h.width_px = width;
+  h.height_px = height;
+  std::vector<cv::Mat> frames;
+  for (int t = 0; t < tracks.num_frames(); ++t) frames.push_back(square_frame(20 + 3 * t, 50));
+  h.features = pl::frame_features(frames);
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("back-projecting the image of a point on a horizontal plane returns the point") {
+  hudor::env::CameraInfo camera;
+  camera.intrinsics = {480, 480, 579.4, 579.4, 240.0, 240.0};
+  // A camera at (0.55, 0, 0.6) looking at (-0.05, 0, 0), OpenCV axes (x right, y down, z forward).
+  const Eigen::Vector3d eye(0.55, 0.0, 0.6), target(-0.05, 0.0, 0.0);
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  camera.H_CW.linear() << x, y, z;
+  camera.H_CW.translation() = eye;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.04, -0.08, 0.002), Eigen::Vector3d(-0.1, 0.12, 0.045), Eigen::Vector3d(0.2, -0.2, 0.0)}) {
+    const Eigen::Vector3d c = camera.H_CW.inverse() * p;
+    const Eigen::Vector2d px(camera.intrinsics.fx * c.x() / c.z() + camera.intrinsics.cx, camera.intrinsics.fy * c.y() / c.z() + camera.intrinsics.cy);
+    CHECK((pl::back_project_to_plane(camera, px, p.z()) - p).norm() < 1e-12);
+  }
+  // A plane above the camera is refused.
+  CHECK_THROWS_AS(pl::back_project_to_plane(camera, Eigen::Vector2d(240, 240), 1.0), pl::PipelineError);
+}
+
+TEST_CASE("the mask centroid of a filled rectangle is its centre") {
+  cv::Mat mask = cv::Mat::zeros(100, 120, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(30, 20, 41, 21), cv::Scalar(255), cv::FILLED);  // x 30..70, y 20..40
+  const Eigen::Vector2d c = pl::mask_centroid_px(mask);
+  CHECK(c.x() == Approx(50.0));
+  CHECK(c.y() == Approx(30.0));
+}
+
+TEST_CASE("the observer's motion of a translating object is the translation over the image size") {
+  pl::ObjectObserver<hudor::tracking::RigidObjectTracker> observer(hudor::tracking::RigidObjectTracker{}, blue_options(), 8);
+  observer.begin(square_frame(40, 60), "synthetic");
+  const Eigen::Vector2f start = observer.centroid();
+  CHECK(observer.num_points() > 10);
+  CHECK(observer.motion().isZero());
+  for (int t = 1; t < 8; ++t) {
+    observer.add(square_frame(40 + 6 * t, 60 + 3 * t));
+    INFO("frame " << t);
+    CHECK(observer.motion().x() == Approx(6.0 * t / k_size).margin(0.5 / k_size));
+    CHECK(observer.motion().y() == Approx(3.0 * t / k_size).margin(0.5 / k_size));
+    CHECK(std::abs(observer.motion().z()) < 1e-4);  // no rotation
+  }
+  // The centroid (normalised) moved with the square by (42, 21) px, and started inside it.
+  CHECK((observer.centroid().x() - start.x()) * k_size == Approx(42.0).margin(0.5));
+  CHECK((observer.centroid().y() - start.y()) * k_size == Approx(21.0).margin(0.5));
+  CHECK(start.x() * k_size > 40);
+  CHECK(start.x() * k_size < 100);
+  const PointTracksf tracks = observer.tracks();
+  CHECK(tracks.num_frames() == 8);
+  CHECK_THROWS_AS(observer.add(square_frame(90, 90)), pl::PipelineError);  // past max_frames
+}
+
+TEST_CASE("an object missing from the first frame is refused, naming the episode and the mask field") {
+  pl::ObjectObserver<hudor::tracking::RigidObjectTracker> observer(hudor::tracking::RigidObjectTracker{}, blue_options(), 4);
+  const cv::Mat empty(k_size, k_size, CV_8UC3, cv::Scalar(150, 152, 155));
+  CHECK_THROWS_WITH(observer.begin(empty, "episode 7"), Catch::Contains("episode 7") && Catch::Contains("mask_hsv"));
+}
+
+TEST_CASE("the HuDOR reward is minus the distance between the human's and the robot's object motion") {
+  const int frames = 6, points = 12;
+  const PointTracksf human = moving_tracks(frames, points, Eigen::Vector2f(8.0f, 0.0f));
+  pl::EpisodeRewarder rewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {});
+  // The same motion: zero reward everywhere.
+  std::vector<cv::Mat> no_frames;
+  const Eigen::VectorXd same = rewarder.raw_rewards({&no_frames, &human}, "same");
+  CHECK(same.cwiseAbs().maxCoeff() < 1e-6);
+  // A robot whose object stays put: r_t = -|8 t / 200| (translation normalised by the width).
+  const PointTracksf still = moving_tracks(frames, points, Eigen::Vector2f(0.0f, 0.0f));
+  const Eigen::VectorXd r = rewarder.raw_rewards({&no_frames, &still}, "still");
+  REQUIRE(r.size() == frames);
+  for (int t = 0; t < frames; ++t) CHECK(r[t] == Approx(-8.0 * t / 200.0).margin(1e-6));
+  // Occluded points are scored at their estimates (the reference drops visibility too).
+  PointTracksf hidden = still;
+  hidden.visible.bottomRows(3).setConstant(false);
+  CHECK((rewarder.raw_rewards({&no_frames, &hidden}, "hidden") - r).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("Point-OT and Image-OT rewards behind EpisodeRewarder equal the reward module's") {
+  const int frames = 5, points = 10;
+  const PointTracksf human = moving_tracks(frames, points, Eigen::Vector2f(5.0f, 2.0f));
+  const PointTracksf robot = moving_tracks(frames, points, Eigen::Vector2f(2.0f, 4.0f));
+  const pl::HumanReference reference = reference_from(human, 240, 240);
+  std::vector<cv::Mat> robot_frames;
+  for (int t = 0; t < frames; ++t) robot_frames.push_back(square_frame(20 + 5 * t, 50 + 2 * t));
+
+  pl::EpisodeRewarder point_ot(pl::RewardKind::point_ot, reference, {});
+  hudor::reward::PointOtOptions o;
+  o.normalisation = hudor::reward::ImageNormalisation{240.0, 240.0};
+  const Eigen::VectorXf expected_point = hudor::reward::point_ot_rewards(human, robot, o);
+  const Eigen::VectorXd got_point = point_ot.raw_rewards({&robot_frames, &robot}, "point");
+  CHECK((got_point - expected_point.cast<double>()).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK(got_point.maxCoeff() <= 0.0);
+
+  pl::EpisodeRewarder image_ot(pl::RewardKind::image_ot, reference, {});
+  const Eigen::VectorXf expected_image = hudor::reward::image_ot_rewards(pl::frame_features(robot_frames), reference.features);
+  const Eigen::VectorXd got_image = image_ot.raw_rewards({&robot_frames, &robot}, "image");
+  CHECK((got_image - expected_image.cast<double>()).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("the automatic scale makes the first non-zero episode total -10 and later episodes keep that scale") {
+  const PointTracksf human = moving_tracks(6, 12, Eigen::Vector2f(8.0f, 0.0f));
+  pl::EpisodeRewarder rewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {});
+  std::vector<cv::Mat> none;
+  const PointTracksf still = moving_tracks(6, 12, Eigen::Vector2f(0.0f, 0.0f));
+  const PointTracksf half = moving_tracks(6, 12, Eigen::Vector2f(4.0f, 0.0f));
+  CHECK(rewarder.rewards({&none, &human}, "zero").sum() == 0.0);  // a zero episode leaves it uncalibrated
+  CHECK_FALSE(rewarder.scaler().calibrated());
+  CHECK(rewarder.rewards({&none, &still}, "first").sum() == Approx(-10.0));
+  CHECK(rewarder.rewards({&none, &half}, "second").sum() == Approx(-5.0));
+  // Restored from (calibrated, scale), another rewarder scales identically.
+  pl::EpisodeRewarder restored(pl::RewardKind::hudor, reference_from(human, 200, 100), {});
+  restored.restore_scale(true, rewarder.scaler().scale());
+  CHECK(restored.rewards({&none, &half}, "restored").sum() == rewarder.rewards({&none, &half}, "again").sum());
+}
+
+TEST_CASE("an unknown reward name is refused naming it and the three choices") {
+  CHECK(pl::parse_reward_kind("point_ot") == pl::RewardKind::point_ot);
+  CHECK_THROWS_WITH(pl::parse_reward_kind("dtw"), Catch::Contains("'dtw'") && Catch::Contains("hudor, point_ot, image_ot"));
+}
+
+TEST_CASE("the training log keeps the checkpoint's episodes on resume and drops later rows") {
+  const fs::path dir = hudor::test::process_scratch_dir("pipeline_log");
+  const fs::path csv = dir / "train_log.csv";
+  {
+    pl::TrainingLog log(csv, 0);
+    for (int e = 1; e <= 4; ++e) {
+      pl::EpisodeSummary s;
+      s.episode = e;
+      s.reward = -e;
+      log.append(s);
+    }
+  }
+  { pl::TrainingLog resumed(csv, 3); }  // the checkpoint holds 3 episodes
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  REQUIRE(lines.size() == 4);
+  CHECK(lines[0] == pl::k_training_log_header);
+  CHECK(lines[3].rfind("3,", 0) == 0);
+  // A log with fewer episodes than the checkpoint is refused, naming the file.
+  CHECK_THROWS_WITH(pl::TrainingLog(csv, 5), Catch::Contains(csv.string()) && Catch::Contains("holds 3 episodes"));
+}
+
+TEST_CASE("a trainer checkpoint restores the run and refuses to load into another reward") {
+  const fs::path dir = hudor::test::process_scratch_dir("pipeline_ckpt");
+  const PointTracksf human = moving_tracks(6, 12, Eigen::Vector2f(8.0f, 0.0f));
+  hudor::policy::ResidualPolicyConfig config;
+  config.learner.num_expl_steps = 0;
+  config.learner.num_seed_steps = 0;
+  config.learner.batch_size = 4;
+  config.max_episode_steps = 10;
+  pl::ResidualTrainer trainer(config, pl::EpisodeRewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {}));
+  // One synthetic episode of 5 actions.
+  hudor::policy::ResidualObservation<float> obs;
+  trainer.policy().begin_episode();
+  for (int t = 0; t < 5; ++t) {
+    obs.replayed_fingertips.setConstant(0.01f * static_cast<float>(t));
+    static_cast<void>(trainer.policy().act(obs));
+  }
+  Eigen::VectorXd rewards = Eigen::VectorXd::LinSpaced(5, -1.0, -0.2);
+  trainer.policy().end_episode(rewards, obs);
+  trainer.save_checkpoint(dir / "checkpoint.bin");
+
+  pl::ResidualTrainer loaded(config, pl::EpisodeRewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {}));
+  loaded.load_checkpoint(dir / "checkpoint.bin");
+  CHECK(loaded.policy().learner().step() == trainer.policy().learner().step());
+  CHECK(loaded.policy().act(obs, true) == trainer.policy().act(obs, true));
+
+  pl::ResidualTrainer other(config, pl::EpisodeRewarder(pl::RewardKind::image_ot, reference_from(human, 200, 100), {}));
+  CHECK_THROWS_WITH(other.load_checkpoint(dir / "checkpoint.bin"), Catch::Contains("trainer.reward_kind"));
+}
+
+TEST_CASE("durations in progress lines read as seconds, minutes and hours") {
+  CHECK(pl::format_duration(4.4) == "4s");
+  CHECK(pl::format_duration(65) == "1m05s");
+  CHECK(pl::format_duration(3725) == "1h02m");
+  CHECK(pl::format_duration(-3) == "0s");
+}
+
+TEST_CASE("plots are written as PNG files with their data and script beside them") {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) HUDOR_SKIP("gnuplot is not installed");
+  const fs::path dir = hudor::test::process_scratch_dir("pipeline_plot");
+  pl::PlotSeries a{"reward", {{1, -3}, {2, -2}, {3, -1.5}}};
+  pl::PlotSeries b{"mean", {{1, -3}, {3, -2}}, "lines"};
+  pl::write_plot_png(dir / "reward.png", {a, b}, {"a \"quoted\" title", "episode", "reward"});
+  std::ifstream png(dir / "reward.png", std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  CHECK(std::string(magic + 1, 3) == "PNG");
+  CHECK(fs::exists(dir / "reward.dat"));
+  CHECK(fs::exists(dir / "reward.gp"));
+  pl::PlotSeries bad{"nan", {{1, std::nan("")}}};
+  CHECK_THROWS_WITH(pl::write_plot_png(dir / "bad.png", {bad}, {}), Catch::Contains("non-finite"));
+}

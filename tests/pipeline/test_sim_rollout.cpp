@@ -1,0 +1,115 @@
+// Rollouts of the residual pipeline in the MuJoCo paper-sliding scene, from a simulated human
+// demonstration: the tracked object follows the simulator's ground truth, every command keeps the
+// joint and velocity limits, the residual stays inside its limit and mask, and the detected
+// object offset is the object's shift.
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "hudor/pipeline/trainer.hpp"
+#include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/sim/human_demo.hpp"
+#include "hudor/sim/task_session.hpp"
+#include "hudor_test_support.hpp"
+
+namespace {
+
+using Robot = hudor::robots::JacoAllegro;
+namespace fs = std::filesystem;
+namespace pl = hudor::pipeline;
+namespace sim = hudor::sim;
+
+// One paper-sliding demonstration (seed 0) and its session, shared by the test cases of this process.
+sim::TaskSession<Robot>& paper_session() {
+  static std::unique_ptr<sim::TaskSession<Robot>> session = [] {
+    const fs::path dir = hudor::test::process_scratch_dir("pipeline_sim");
+    const fs::path source = hudor::test::source_dir();
+    const auto description = sim::load_task_description(source / "tasks" / "paper_sliding.json");
+    static_cast<void>(sim::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
+    sim::TaskSessionOptions o;
+    o.demo_dir = dir / "demo";
+    o.tasks_dir = source / "tasks";
+    o.robot_urdf = source / "robots" / "jaco_allegro.urdf";
+    o.work_dir = dir / "session";
+    return std::make_unique<sim::TaskSession<Robot>>(o);
+  }();
+  return *session;
+}
+
+}  // namespace
+
+TEST_CASE("the human reference tracks the paper across the image as the human slides it") {
+  sim::TaskSession<Robot>& s = paper_session();
+  const auto& human = s.human_reference();
+  CHECK(human.frames() == s.steps());
+  CHECK(human.tracks.num_points() > 50);
+  // The sheet moves along world +y, the image's right: the motion's x grows, by more than 100 px.
+  const double moved_px = human.motion(0, human.frames() - 1) * human.width_px;
+  CHECK(moved_px > 100.0);
+}
+
+TEST_CASE("in a replay rollout the tracked object displacement follows the simulator's ground truth") {
+  sim::TaskSession<Robot>& s = paper_session();
+  const auto episode = s.run(s.demo_objects(), nullptr, pl::ResidualMode::replay, false, "replay");
+  const auto truth = s.true_object_px(episode);
+  REQUIRE(truth.size() == episode.rollout.frames.size());
+  const auto& tracks = episode.rollout.tracks;
+  const Eigen::Vector2d start = tracks.frame(0).rowwise().mean().cast<double>();
+  // Compared while the sheet moves less than 20 px a frame (the tracker's capture range at 5 Hz;
+  // a sheet the released hand throws moves faster).
+  double worst = 0.0;
+  int compared = 0;
+  for (int t = 0; t < tracks.num_frames(); ++t) {
+    if (t > 0 && (truth[static_cast<std::size_t>(t)] - truth[static_cast<std::size_t>(t - 1)]).norm() > 20.0) break;
+    const Eigen::Vector2d tracked = tracks.frame(t).rowwise().mean().cast<double>() - start;
+    const Eigen::Vector2d moved = truth[static_cast<std::size_t>(t)] - truth.front();
+    UNSCOPED_INFO("frame " << t << ": tracked " << tracked.transpose() << ", true " << moved.transpose());
+    worst = std::max(worst, (tracked - moved).norm());
+    ++compared;
+  }
+  CHECK(compared >= 10);
+  INFO("worst displacement error " << worst << " px; the sheet moved " << (truth.back() - truth.front()).norm() << " px");
+  CHECK(worst < 8.0);
+}
+
+TEST_CASE("every command of a rollout keeps the joint limits and the velocity limits, and none is refused") {
+  sim::TaskSession<Robot>& s = paper_session();
+  hudor::policy::ResidualPolicyConfig config;
+  config.residual_limit_m = s.description().residual_limit_m;
+  config.learner.num_expl_steps = 1000;  // exploring: OU noise on the masked axes
+  hudor::policy::ResidualPolicy<float> policy(config);
+  auto& safety = s.safety();
+  const long refused_before = safety.num_refused();
+  const auto episode = s.run(s.demo_objects(), &policy, pl::ResidualMode::explore, true, "explore");
+  CHECK(episode.rollout.refusals.empty());
+  CHECK(safety.num_refused() == refused_before);
+  // The commanded targets of consecutive control periods, as the safety layer forwarded them.
+  const auto& limits = safety.limits();
+  const auto& q = safety.hold_target();
+  for (int j = 0; j < Robot::dof; ++j) {
+    CHECK(q[j] >= limits.lower[j]);
+    CHECK(q[j] <= limits.upper[j]);
+  }
+  // The residual: within +-residual_limit on every axis, and zero on the axes the mask leaves out.
+  const auto& r = episode.rollout.residual_m;
+  CHECK(r.cwiseAbs().maxCoeff() <= s.description().residual_limit_m + 1e-6);
+  for (int i = 0; i < 12; ++i)
+    if (config.exploration_mask[static_cast<std::size_t>(i)] == false) CHECK(r.row(i).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("the detected object offset of a shifted start is the shift") {
+  sim::TaskSession<Robot>& s = paper_session();
+  std::vector<hudor::env::ObjectPose> objects = s.demo_objects();
+  const Eigen::Vector3d shift(0.03, -0.02, 0.0);
+  const Eigen::Vector3d base = s.detected_offset(objects, "demo start");
+  objects.front().H_OW.translation() += shift;
+  const Eigen::Vector3d offset = s.detected_offset(objects, "shifted start");
+  INFO("offset " << offset.transpose() << ", at the demo's own start " << base.transpose());
+  // The robot base is aligned with the world: the robot-frame offset is the world shift.
+  CHECK((offset - base - shift).norm() < 0.004);
+  CHECK(base.norm() < 0.01);  // at the demonstration's own start, nearly no offset
+}
