@@ -7,6 +7,21 @@ function(hudor_add_app name)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 
+# hudor_add_sim_app(<name> SOURCES <files>): an app on the MuJoCo scenes (MuJoCo, OSMesa, OpenCV,
+# nlohmann-json and the generated JACO + Allegro model), defined only where all of them exist.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OSMESA QUIET IMPORTED_TARGET GLOBAL osmesa)
+endif()
+find_package(nlohmann_json 3 QUIET)
+function(hudor_add_sim_app name)
+  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
+  if(TARGET hudor::mujoco AND TARGET hudor::vision AND OSMESA_FOUND AND nlohmann_json_FOUND
+     AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/robots/jaco_allegro.hpp)
+    hudor_add_app(${name} SOURCES ${ARG_SOURCES} LIBS hudor::mujoco hudor::vision PkgConfig::OSMESA nlohmann_json::nlohmann_json)
+  endif()
+endfunction()
+
 file(GLOB hudor_example_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT hudor_example_dirs)
 foreach(dir ${hudor_example_dirs})

@@ -1,4 +1,4 @@
-# The example apps run end to end (hudor-make-demo -> hudor-replay). The apps are defined in
+# The example apps run end to end (hudor-make-demo -> hudor-replay; -> hudor-train -> hudor-eval). The apps are defined in
 # examples/, which the top level adds after tests/, so the test is declared once the whole tree
 # has been read (deferred to the end of the top-level directory; arguments and variables of a
 # deferred call are evaluated then, hence the absolute source path) and only if both apps exist.
@@ -11,6 +11,15 @@ function(hudor_add_app_tests)
     hudor_add_test(hudor_test_apps SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_apps.cpp LIBS nlohmann_json::nlohmann_json
       DEFINITIONS HUDOR_REPLAY_EXE="$<TARGET_FILE:hudor-replay>" HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>")
     add_dependencies(hudor_test_apps hudor-replay hudor-make-demo)
+  endif()
+  if(TARGET hudor-train AND TARGET hudor-eval AND TARGET hudor-make-demo)
+    find_package(Catch2 2.13 REQUIRED)
+    include(Catch)
+    find_package(nlohmann_json 3 REQUIRED)
+    hudor_add_test(hudor_test_train_eval SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_train_eval.cpp LIBS nlohmann_json::nlohmann_json
+      DEFINITIONS HUDOR_TRAIN_EXE="$<TARGET_FILE:hudor-train>" HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>"
+                  HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>")
+    add_dependencies(hudor_test_train_eval hudor-train hudor-eval hudor-make-demo)
   endif()
 endfunction()
 find_package(nlohmann_json 3 QUIET)

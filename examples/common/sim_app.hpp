@@ -1,0 +1,48 @@
+#pragma once
+// What the simulated learning apps (hudor-train, hudor-eval) share: the task session built from
+// the common options, and main()'s error reporting (usage errors exit 2, input errors 1).
+
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <unistd.h>
+
+#include <opencv2/core.hpp>
+
+#include "arguments.hpp"
+#include "hudor/sim/task_session.hpp"
+
+namespace hudor::apps {
+
+/// The session options of --demo, --tasks, --robot and --grid (scratch in the temp directory).
+[[nodiscard]] inline sim::TaskSessionOptions session_options(const Arguments& args, const std::string& app) {
+  namespace fs = std::filesystem;
+  sim::TaskSessionOptions options;
+  options.demo_dir = args.required("--demo");
+  if (!fs::is_directory(options.demo_dir)) throw ArgumentError("--demo '" + options.demo_dir.string() + "' is not a directory");
+  options.tasks_dir = args.text("--tasks", (fs::path(HUDOR_SOURCE_DIR) / "tasks").string());
+  options.robot_urdf = args.text("--robot", (fs::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf").string());
+  options.work_dir = fs::temp_directory_path() / (app + "-" + std::to_string(::getpid()));
+  options.grid_size = args.integer("--grid", 50, 2, 1000);
+  return options;
+}
+
+/// Runs body(argc, argv) and turns its errors into one line on stderr and an exit status.
+template <class Body>
+int run_main(const std::string& app, const char* usage, int argc, char** argv, Body&& body) {
+  try {
+    return body(argc, argv);
+  } catch (const ArgumentError& e) {
+    std::cerr << app << ": " << e.what() << " (" << usage << ")\n";
+    return 2;
+  } catch (const hudor::Error& e) {
+    std::cerr << app << ": " << e.what() << "\n";
+    return 1;
+  } catch (const cv::Exception& e) {
+    std::cerr << app << ": OpenCV: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace hudor::apps

@@ -1,0 +1,2 @@
+# hudor-eval: the paper's evaluation protocol (10 object starts) for open-loop replay and trained residual policies.
+hudor_add_sim_app(hudor-eval SOURCES main.cpp)

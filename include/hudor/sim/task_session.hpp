@@ -1,0 +1,236 @@
+#pragma once
+// A task's simulated setup for the learning apps (hudor-train, hudor-eval): the demonstration and
+// its task description, the MuJoCo scene behind a SafetyLayer, the replayed fingertip targets a_r
+// (the demonstration aligned at the control rate, mapped into the robot base frame), the human
+// reference the rewards compare against (the human video's frames at the control steps, tracked
+// from the object's colour mask), and where the demonstration's object was seen (for the
+// spatial-generalisation offset). run() plays one episode and scores it with the task's own
+// success measure.
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "hudor/env/safety.hpp"
+#include "hudor/pipeline/object_observer.hpp"
+#include "hudor/pipeline/residual_rollout.hpp"
+#include "hudor/pipeline/rewarders.hpp"
+#include "hudor/retarget/damped_least_squares_ik.hpp"
+#include "hudor/sim/mujoco_env.hpp"
+#include "hudor/sim/replay_pipeline.hpp"
+#include "hudor/sim/tasks.hpp"
+#include "hudor/tracking/rigid_tracker.hpp"
+#include "hudor/vision/demonstration_frames.hpp"
+
+namespace hudor::sim {
+
+struct TaskSessionOptions {
+  std::filesystem::path demo_dir;
+  std::filesystem::path tasks_dir;   ///< holds <task>.json
+  std::filesystem::path robot_urdf;  ///< robots/jaco_allegro.urdf
+  std::filesystem::path work_dir;    ///< scratch for the compiled scene (removed by the destructor)
+  std::string task;                  ///< empty: the demonstration's own
+  int grid_size = 50;                ///< query grid of the object tracker
+};
+
+/// One simulated episode: the rollout and the task's measure of it.
+template <RobotModel Robot>
+struct SimEpisode {
+  pipeline::RolloutRecord<Robot> rollout;
+  SuccessResult result;
+  TaskTrace trace;
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  ///< robot base frame
+};
+
+template <RobotModel Robot>
+class TaskSession {
+ public:
+  using Tracker = tracking::RigidObjectTracker;
+
+  explicit TaskSession(const TaskSessionOptions& options)
+      : options_(options), demo_(retarget::load_demonstration(options.demo_dir)) {
+    const std::string name = options.task.empty() ? demo_.task : options.task;
+    description_ = load_task_description(options.tasks_dir / (name + ".json"));
+    task_ = make_task(description_);
+    try {
+      observer_options_.mask_hsv = tracking::parse_hsv_range(description_.mask_hsv);
+    } catch (const hudor::Error& e) {
+      throw SimError((options.tasks_dir / (name + ".json")).string() + ": field 'object.mask_hsv': " + e.what());
+    }
+    observer_options_.grid_size = options.grid_size;
+    MujocoEnvOptions env_options;
+    env_options.scene.robot_urdf = options.robot_urdf;
+    env_options.scene.work_dir = options.work_dir;
+    env_options.control_period_s = 1.0 / description_.control_rate_hz;
+    env_ = std::make_unique<MujocoEnvironment<Robot>>(env_options, task_->scene_content({}));
+    safety_ = std::make_unique<env::SafetyLayer<MujocoEnvironment<Robot>>>(*env_, safety_limits(*env_));
+    q_home_ = MujocoEnvironment<Robot>::default_home_configuration();
+    // a_r: the demonstration aligned at the control rate, in the robot base frame.
+    const auto retargeted = retarget_for_replay<Robot>(demo_, demo_.calibration, retarget::DampedLeastSquaresIk<Robot>(), q_home_,
+                                                       description_.control_rate_hz);
+    aligned_ = retargeted.aligned;
+    if (aligned_.size() > description_.max_episode_steps)
+      throw SimError(options.demo_dir.string() + ": the demonstration has " + std::to_string(aligned_.size()) +
+                     " control steps, more than the task's episode.max_steps = " + std::to_string(description_.max_episode_steps));
+    for (int k = 0; k < aligned_.size(); ++k) targets_.push_back(aligned_.fingertip_m.col(k).reshaped(3, Robot::num_tips));
+    const auto objects = load_initial_objects(options.demo_dir / "simulation.json");
+    if (objects) demo_objects_ = *objects;
+    else {
+      std::mt19937_64 rng(0);
+      demo_objects_ = task_->sample_initial_objects(rng);
+    }
+    build_human_reference();
+  }
+  ~TaskSession() { std::filesystem::remove_all(options_.work_dir); }
+  TaskSession(const TaskSession&) = delete;
+  TaskSession& operator=(const TaskSession&) = delete;
+
+  [[nodiscard]] const TaskDescription& description() const { return description_; }
+  [[nodiscard]] const SimTask& task() const { return *task_; }
+  [[nodiscard]] const retarget::Demonstration& demonstration() const { return demo_; }
+  [[nodiscard]] const pipeline::HumanReference& human_reference() const { return human_; }
+  [[nodiscard]] const std::vector<env::ObjectPose>& demo_objects() const { return demo_objects_; }
+  [[nodiscard]] const std::vector<TipPositions<Robot>>& replay_targets() const { return targets_; }
+  [[nodiscard]] int steps() const { return static_cast<int>(targets_.size()); }
+  /// The human's object centroid trajectory (px), one per control step (for plots).
+  [[nodiscard]] const std::vector<Eigen::Vector2d>& human_centroids_px() const { return human_centroids_px_; }
+  /// Where the demonstration's object was seen (world, m, on its surface plane).
+  [[nodiscard]] const Eigen::Vector3d& demo_object_location() const { return demo_location_; }
+  [[nodiscard]] MujocoEnvironment<Robot>& environment() { return *env_; }
+  [[nodiscard]] env::SafetyLayer<MujocoEnvironment<Robot>>& safety() { return *safety_; }
+  [[nodiscard]] const pipeline::ObjectObserverOptions& observer_options() const { return observer_options_; }
+
+  /// The reward settings of the task description.
+  [[nodiscard]] pipeline::RewardSettings reward_settings() const {
+    pipeline::RewardSettings s;
+    s.object.rotation = description_.reward_rotation;
+    s.object.last_frames = description_.reward_last_frames;
+    s.object.alignment = description_.reward_alignment == "resample" ? reward::Alignment::resample : reward::Alignment::truncate;
+    return s;
+  }
+
+  /// Object poses for a start drawn uniformly over the task's area scaled by area_scale about its
+  /// centre, from the seed (reproducible).
+  [[nodiscard]] std::vector<env::ObjectPose> sample_objects(std::uint64_t seed, double area_scale = 1.0) const {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> unit(-0.5, 0.5);
+    const Eigen::Vector2d xy = description_.area_centre_m + area_scale * description_.area_size_m.cwiseProduct(Eigen::Vector2d(unit(rng), unit(rng)));
+    return {{task_->placed_body(), task_->rest_pose(xy)}};
+  }
+
+  /// The offset (robot base frame, m) that moves the demonstration's object location onto where the
+  /// object is seen with the scene reset to objects (the robot at home): the spatial generalisation.
+  [[nodiscard]] Eigen::Vector3d detected_offset(const std::vector<env::ObjectPose>& objects, const std::string& what) {
+    safety_->reset({q_home_, objects});
+    cv::Mat bgr;
+    pipeline::internal::to_bgr(safety_->camera_frame().image, bgr);
+    const Eigen::Vector3d seen = locate(bgr, what);
+    Eigen::Vector3d shift_world = seen - demo_location_;
+    shift_world.z() = 0.0;  // objects rest on the table: the shift is horizontal
+    return env_->robot_base_pose().linear().transpose() * shift_world;
+  }
+
+  /// The image position (px) of the task object's centre raised to its visible surface, for each
+  /// frame of the episode: the simulator's ground truth for what the tracker follows.
+  [[nodiscard]] std::vector<Eigen::Vector2d> true_object_px(const SimEpisode<Robot>& episode) const {
+    const env::CameraInfo camera = env_->camera();
+    const Eigen::Isometry3d H_WC = camera.H_CW.inverse();
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t k = 0; k < episode.rollout.frames.size(); ++k) {
+      const std::size_t state = static_cast<std::size_t>(episode.rollout.approach_steps) + k;
+      Eigen::Vector3d p = episode.trace.at(state).object_pose.translation();
+      p.z() = description_.object_surface_height_m;
+      const Eigen::Vector3d c = H_WC * p;
+      const env::CameraIntrinsics& i = camera.intrinsics;
+      out.emplace_back(i.fx * c.x() / c.z() + i.cx, i.fy * c.y() / c.z() + i.cy);
+    }
+    return out;
+  }
+
+  /// Plays one episode from objects (policy null for the open-loop replay).
+  [[nodiscard]] SimEpisode<Robot> run(const std::vector<env::ObjectPose>& objects, policy::ResidualPolicy<float>* policy,
+                                      pipeline::ResidualMode mode, bool spatial_offset, const std::string& what) {
+    SimEpisode<Robot> out;
+    if (spatial_offset) out.offset_m = detected_offset(objects, what);
+    pipeline::RolloutPlan<Robot> plan;
+    plan.q_home = q_home_;
+    plan.objects = objects;
+    plan.targets = targets_;
+    plan.offset_m = out.offset_m;
+    pipeline::ObjectObserver<Tracker> observer(Tracker{}, observer_options_, steps());
+    out.rollout = pipeline::run_rollout(*safety_, plan, observer, policy, mode,
+                                        [&](MujocoEnvironment<Robot>& env) { out.trace.push_back(task_->observe(env.scene())); }, what);
+    out.result = task_->success(out.trace);
+    return out;
+  }
+
+  /// The safety limits every command passes: the model's joint and velocity limits, and a
+  /// fingertip workspace box (robot base frame) whose floor keeps every fingertip target at most
+  /// 2 cm into the table; its sides and top only bound the scene (the home pose points up).
+  [[nodiscard]] static env::SafetyLimits<Robot> safety_limits(const MujocoEnvironment<Robot>& env) {
+    env::SafetyLimits<Robot> limits = env::SafetyLimits<Robot>::from_model(env.control_period_s());
+    const Eigen::Isometry3d H_WR = env.robot_base_pose().inverse();
+    if (!H_WR.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-9))
+      throw SimError("TaskSession: the workspace box assumes a robot base aligned with the world");
+    limits.workspace_min_m = H_WR * Eigen::Vector3d(-1.2, -1.2, -0.02);
+    limits.workspace_max_m = H_WR * Eigen::Vector3d(1.2, 1.2, 1.6);
+    return limits;
+  }
+
+ private:
+  [[nodiscard]] Eigen::Vector3d locate(const cv::Mat& bgr, const std::string& what) const {
+    const cv::Mat mask = pipeline::object_mask(bgr, observer_options_, what);
+    return pipeline::back_project_to_plane(env_->camera(), pipeline::mask_centroid_px(mask), description_.object_surface_height_m);
+  }
+
+  void build_human_reference() {
+    vision::DemonstrationFrameReader reader(options_.demo_dir, demo_);
+    std::vector<cv::Mat> frames;
+    for (int k = 0; k < aligned_.size(); ++k) {
+      const int want = aligned_.frame_index[static_cast<std::size_t>(k)];
+      cv::Mat frame;
+      while (reader.position() <= want) {
+        frame = reader.next();
+        if (frame.empty())
+          throw SimError(options_.demo_dir.string() + ": the video ends before frame " + std::to_string(want));
+      }
+      frames.push_back(frame);
+    }
+    const std::string what = options_.demo_dir.string() + " (human video)";
+    demo_location_ = locate(frames.front(), what);
+    pipeline::ObjectObserver<Tracker> observer(Tracker{}, observer_options_, static_cast<int>(frames.size()));
+    observer.begin(frames.front(), what);
+    human_centroids_px_.push_back(observer.centroid().cast<double>().cwiseProduct(Eigen::Vector2d(frames.front().cols, frames.front().rows)));
+    for (std::size_t k = 1; k < frames.size(); ++k) {
+      observer.add(frames[k]);
+      human_centroids_px_.push_back(observer.centroid().cast<double>().cwiseProduct(Eigen::Vector2d(frames[k].cols, frames[k].rows)));
+    }
+    human_.tracks = observer.tracks();
+    human_.width_px = frames.front().cols;
+    human_.height_px = frames.front().rows;
+    human_.features = pipeline::frame_features(frames);
+    human_.motion = pipeline::scored_motion(human_.tracks, human_.width_px, human_.height_px, reward_settings(), what);
+  }
+
+  TaskSessionOptions options_;
+  retarget::Demonstration demo_;
+  TaskDescription description_;
+  std::unique_ptr<SimTask> task_;
+  pipeline::ObjectObserverOptions observer_options_;
+  std::unique_ptr<MujocoEnvironment<Robot>> env_;
+  std::unique_ptr<env::SafetyLayer<MujocoEnvironment<Robot>>> safety_;
+  Configuration<Robot> q_home_;
+  retarget::AlignedDemonstration aligned_;
+  std::vector<TipPositions<Robot>> targets_;
+  std::vector<env::ObjectPose> demo_objects_;
+  pipeline::HumanReference human_;
+  std::vector<Eigen::Vector2d> human_centroids_px_;
+  Eigen::Vector3d demo_location_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace hudor::sim

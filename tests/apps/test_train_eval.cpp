@@ -1,0 +1,170 @@
+// hudor-train and hudor-eval end to end on a short budget: a simulated paper-sliding
+// demonstration, a training run that writes its log, checkpoint and plots, a run stopped and
+// resumed that repeats the straight run exactly, the evaluation table as JSON rows, and the
+// refusal of bad arguments and of runs that do not match.
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app_test_support.hpp"
+
+using namespace hudor::test::apps;
+
+namespace {
+
+const std::string k_budget = " --explore-episodes 1 --seed 3 --quiet";
+
+// One demonstration and one 4-episode run for the whole process.
+struct Fixture {
+  fs::path scratch, demo, run;
+  Run train;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.scratch = scratch_dir("train_eval");
+    x.demo = make_demo(x.scratch);
+    x.run = x.scratch / "runs" / "hudor";
+    x.train = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(x.demo) + " --out " + quoted(x.run) + " --episodes 4" + k_budget, x.scratch);
+    return x;
+  }();
+  return f;
+}
+
+std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("hudor-train writes its settings, a log row per episode, a checkpoint and the plots") {
+  const Fixture& f = fixture();
+  INFO("stderr: " << f.train.err);
+  REQUIRE(f.train.exit_code == 0);
+  for (const char* file : {"run.json", "checkpoint.bin", "train_log.csv", "trajectories.csv", "reward.png", "measure.png", "trajectory.png"})
+    CHECK(fs::exists(f.run / file));
+  const auto rows = csv_rows(f.run / "train_log.csv");
+  REQUIRE(rows.size() == 5);
+  CHECK(rows[0][0] == "episode");
+  for (int e = 1; e <= 4; ++e) CHECK(rows[static_cast<std::size_t>(e)][0] == std::to_string(e));
+  // The automatic scale: the first episode's total is -10 (its raw total was non-zero).
+  CHECK(std::stod(rows[1][1]) == Approx(-10.0));
+  const nlohmann::json settings = nlohmann::json::parse(read_text(f.run / "run.json"));
+  CHECK(settings.at("task") == "paper_sliding");
+  CHECK(settings.at("reward") == "hudor");
+}
+
+TEST_CASE("a run stopped after 2 episodes and resumed to 4 repeats the straight 4-episode run exactly") {
+  const Fixture& f = fixture();
+  REQUIRE(f.train.exit_code == 0);
+  const fs::path split = f.scratch / "split";
+  const std::string base = quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(f.demo) + " --out " + quoted(split) + k_budget;
+  const Run first = run(base + " --episodes 2", f.scratch);
+  INFO("stderr: " << first.err);
+  REQUIRE(first.exit_code == 0);
+  const Run resumed = run(base + " --episodes 4 --resume", f.scratch);
+  INFO("stderr: " << resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  const auto straight = csv_rows(f.run / "train_log.csv"), continued = csv_rows(split / "train_log.csv");
+  REQUIRE(continued.size() == straight.size());
+  // Every column but the timings: reward, raw reward, success, measure, steps, IK, refusals, losses, step.
+  for (std::size_t row = 1; row < straight.size(); ++row)
+    for (const std::size_t column : {0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18}) {
+      INFO("row " << row << ", column " << straight[0][column]);
+      CHECK(continued[row][column] == straight[row][column]);
+    }
+}
+
+TEST_CASE("hudor-eval prints one JSON row per method with the protocol's fields") {
+  const Fixture& f = fixture();
+  REQUIRE(f.train.exit_code == 0);
+  const Run r = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(f.demo) + " --runs " + quoted(f.scratch / "runs") +
+                        " --methods replay,hudor --configs 2 --json --out " + quoted(f.scratch / "eval"),
+                    f.scratch);
+  INFO("stderr: " << r.err);
+  REQUIRE(r.exit_code == 0);
+  std::stringstream lines(r.out);
+  std::string line;
+  std::vector<nlohmann::json> rows;
+  while (std::getline(lines, line)) rows.push_back(nlohmann::json::parse(line));
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].at("method") == "replay");
+  CHECK(rows[0].at("episodes_trained") == 0);
+  CHECK(rows[1].at("method") == "hudor");
+  CHECK(rows[1].at("episodes_trained") == 4);
+  for (const auto& row : rows) {
+    CHECK(row.at("task") == "paper_sliding");
+    CHECK(row.at("evaluations") == 2);
+    CHECK(row.at("successes").get<int>() >= 0);
+    CHECK(row.at("successes").get<int>() <= 2);
+    CHECK(std::isfinite(row.at("measure_mean").get<double>()));
+    CHECK(row.at("measure_std").get<double>() >= 0.0);
+  }
+  CHECK(csv_rows(f.scratch / "eval" / "eval.csv").size() == 5);  // header + 2 methods x 2 configurations
+}
+
+TEST_CASE("resuming a run with other settings is refused naming the setting") {
+  const Fixture& f = fixture();
+  REQUIRE(f.train.exit_code == 0);
+  const Run r = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(f.demo) + " --out " + quoted(f.run) +
+                        " --episodes 5 --resume --reward point_ot" + k_budget,
+                    f.scratch);
+  CHECK(r.exit_code == 1);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("reward") != std::string::npos);
+  CHECK(r.err.find("run.json") != std::string::npos);
+  // Without --resume an existing run is not overwritten.
+  const Run again = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(f.demo) + " --out " + quoted(f.run) + " --episodes 5" + k_budget, f.scratch);
+  CHECK(again.exit_code == 1);
+  CHECK(again.err.find("--resume") != std::string::npos);
+  CHECK(csv_rows(f.run / "train_log.csv").size() == 5);
+}
+
+TEST_CASE("hudor-train and hudor-eval refuse bad arguments with one line naming the argument") {
+  const fs::path scratch = scratch_dir("train_eval_args");
+  struct Case {
+    std::string command, names;
+    int exit_code;
+  };
+  const std::vector<Case> cases{
+      {quoted(HUDOR_TRAIN_EXE) + " --out " + quoted(scratch / "x"), "--demo", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --episodes 0", "--episodes", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --reward dtw", "'dtw'", 1},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch / "nowhere") + " --out " + quoted(scratch / "x"), "nowhere", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --bogus 1", "--bogus", 2},
+      {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods replay,dtw", "'dtw'", 1},
+      {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods hudor", "--runs", 2},
+      {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --configs -3", "--configs", 2},
+      {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --area-scale nan", "--area-scale", 2},
+  };
+  for (const Case& c : cases) {
+    const Run r = run(c.command, scratch);
+    INFO(c.command << "\nstderr: " << r.err);
+    CHECK(r.exit_code == c.exit_code);
+    CHECK(one_line(r.err));
+    CHECK(r.err.find(c.names) != std::string::npos);
+  }
+  // A folder that is no demonstration: the missing file is named.
+  const Run r = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods replay --configs 1", scratch);
+  CHECK(r.exit_code == 1);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find(scratch.string()) != std::string::npos);
+  fs::remove_all(scratch);
+}
