@@ -1,40 +1,40 @@
 #!/usr/bin/env bash
-# The main job. Installs what is missing, builds in build/ (reused on a second run) and runs the
-# most complete pipeline the library has today, on one task (default: paper sliding):
-#   1. the JACO + Allegro fingertip kinematics at the home pose, and the time per FK call;
-#   2. a simulated human demonstration of the task (MuJoCo), in the demonstration format;
-#   3. retargeting: calibration, 5 Hz alignment and arm + hand IK to a joint trajectory;
-#   4. open-loop replay of that trajectory in the simulator, through the safety layer,
-#      with the task's success measure.
-# The residual RL training and the evaluation table (issue 6) are not in this pipeline yet.
-#   scripts/demo.sh [--task NAME] [--seed S] [--out DIR]
+# The main job: HuDOR on one task (default: paper sliding) from its simulated human demonstration.
+# Installs what is missing, builds in build/ (reused on a second run), then:
+#   1. a simulated human demonstration of the task (MuJoCo, the project's demonstration format);
+#   2. its open-loop replay on the JACO + Allegro (calibration, 5 Hz alignment, arm + hand IK,
+#      every command through the safety layer) with the task's success measure;
+#   3. online residual RL with the HuDOR object-motion reward and the Point-OT and Image-OT
+#      baselines (progress line per episode; CSV logs, checkpoints and PNG plots per run);
+#   4. the evaluation table over 10 object starts: replay, HuDOR, Point-OT, Image-OT.
+# About 5 minutes on 2 cores after the build with the defaults.
+#   scripts/demo.sh [--task NAME] [--seed S] [--episodes N] [--configs N] [--jobs J] [--out DIR]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 task=paper_sliding
 seed=0
+episodes=100
+configs=10
+jobs=2
 out="$here/../runs/demo"
 while [ $# -gt 0 ]; do
   case "$1" in
     --task) task="${2:?--task needs a name}"; shift 2 ;;
     --seed) seed="${2:?--seed needs a number}"; shift 2 ;;
+    --episodes) episodes="${2:?--episodes needs a number}"; shift 2 ;;
+    --configs) configs="${2:?--configs needs a number}"; shift 2 ;;
+    --jobs) jobs="${2:?--jobs needs a number}"; shift 2 ;;
     --out) out="${2:?--out needs a folder}"; shift 2 ;;
     -h|--help) sed -n 2,11p "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "demo.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 source "$here/deps.sh"
+source "$here/pipeline.sh"
 hudor_install_deps
 hudor_build
 build="${HUDOR_BUILD_DIR:-$here/../build}"
-demo="$out/$task"
 mkdir -p "$out"
-
-echo "== 1/4 kinematics"
-"$build/examples/fk_demo/hudor-fk-demo" 200000
-echo "== 2/4 simulated human demonstration of $task (seed $seed) -> $demo"
-"$build/examples/hudor_make_demo/hudor-make-demo" --task "$task" --seed "$seed" --out "$demo"
-echo "== 3/4 retargeting to the JACO + Allegro"
-"$build/examples/hudor_retarget/hudor-retarget" --demo "$demo" --calibration "$demo/calibration.json" \
-  --out "$demo/joint_trajectory.csv"
-echo "== 4/4 open-loop replay in the simulator"
-"$build/examples/hudor_replay/hudor-replay" --demo "$demo" --seed "$seed"
+hudor_run_task "$task" "$out" "$seed" "$episodes" "$configs" "$jobs"
+echo "== plots: $out/$task/runs/{hudor,point_ot,image_ot}/{reward,measure,trajectory}.png"
+echo "== logs: $out/$task/runs/*/train_log.csv; evaluation: $out/$task/eval/eval.csv, $out/$task/eval.jsonl"
