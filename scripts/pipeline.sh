@@ -2,21 +2,24 @@
 # in $build: a simulated human demonstration, the open-loop replay, residual RL with each reward
 # (HuDOR, Point-OT, Image-OT; JOBS trainings at a time), and the evaluation table over CONFIGS
 # object starts. Writes OUT/TASK/{demo, runs/<reward>/, eval/} and OUT/TASK/eval.jsonl.
+# HUDOR_TASKS_DIR, when set, is the folder of task files to use instead of tasks/.
 # Sourced by demo.sh and results.sh after hudor_build.
 hudor_run_task() {
   local task="$1" out="$2" seed="$3" episodes="$4" configs="$5" jobs="$6"
   local dir="$out/$task" demo="$out/$task/demo"
+  local tasks_flag=()
+  [ -n "${HUDOR_TASKS_DIR:-}" ] && tasks_flag=(--tasks "$HUDOR_TASKS_DIR")
   rm -rf "$dir"
   mkdir -p "$dir/runs"
   echo "== [$task] simulated human demonstration (seed $seed) -> $demo"
-  "$build/examples/hudor_make_demo/hudor-make-demo" --task "$task" --seed "$seed" --out "$demo"
+  "$build/examples/hudor_make_demo/hudor-make-demo" --task "$task" --seed "$seed" --out "$demo" "${tasks_flag[@]}"
   echo "== [$task] open-loop replay of the retargeted demonstration"
-  "$build/examples/hudor_replay/hudor-replay" --demo "$demo"
+  "$build/examples/hudor_replay/hudor-replay" --demo "$demo" "${tasks_flag[@]}"
   echo "== [$task] residual RL, $episodes episodes per reward ($jobs at a time); logs, checkpoints, plots in $dir/runs/"
   local reward running=0 failed=0
   for reward in hudor point_ot image_ot; do
     "$build/examples/hudor_train/hudor-train" --demo "$demo" --out "$dir/runs/$reward" --reward "$reward" \
-      --episodes "$episodes" --seed "$seed" &
+      --episodes "$episodes" --seed "$seed" "${tasks_flag[@]}" &
     running=$((running + 1))
     if [ "$running" -ge "$jobs" ]; then
       wait -n || failed=1
@@ -33,5 +36,5 @@ hudor_run_task() {
   fi
   echo "== [$task] evaluation: $configs object starts per method"
   "$build/examples/hudor_eval/hudor-eval" --demo "$demo" --runs "$dir/runs" --configs "$configs" --out "$dir/eval" \
-    --json-out "$dir/eval.jsonl"
+    --json-out "$dir/eval.jsonl" "${tasks_flag[@]}"
 }

@@ -265,3 +265,17 @@ TEST_CASE("plots are written as PNG files with their data and script beside them
   pl::PlotSeries bad{"nan", {{1, std::nan("")}}};
   CHECK_THROWS_WITH(pl::write_plot_png(dir / "bad.png", {bad}, {}), Catch::Contains("non-finite"));
 }
+
+TEST_CASE("rebasing makes the latest tracked frame the first of the record and the motion's reference") {
+  pl::ObjectObserver<hudor::tracking::RigidObjectTracker> observer(hudor::tracking::RigidObjectTracker{}, blue_options(), 3);
+  observer.begin(square_frame(40, 60), "rebase");
+  observer.add(square_frame(46, 60), false);  // followed, not kept
+  observer.add(square_frame(52, 60), false);
+  observer.rebase();
+  CHECK(observer.frames() == 1);
+  CHECK(observer.motion().norm() < 1e-6);
+  observer.add(square_frame(58, 63));
+  CHECK(observer.frames() == 2);
+  CHECK(observer.motion().x() == Approx(6.0 / k_size).margin(0.5 / k_size));
+  CHECK(observer.motion().y() == Approx(3.0 / k_size).margin(0.5 / k_size));
+}

@@ -99,10 +99,19 @@ class ObjectObserver {
     record();
   }
 
-  /// Tracks the next frame (BGR). Throws PipelineError past max_frames.
-  void add(const cv::Mat& bgr) {
-    if (frames_ >= max_frames_) throw PipelineError(what_ + ": more than " + std::to_string(max_frames_) + " frames to track");
+  /// Tracks the next frame (BGR); record = false follows it without keeping it (e.g. the frames
+  /// while the hand approaches). Throws PipelineError past max_frames recorded frames.
+  void add(const cv::Mat& bgr, bool record_frame = true) {
+    if (record_frame && frames_ >= max_frames_) throw PipelineError(what_ + ": more than " + std::to_string(max_frames_) + " frames to track");
     tracker_.update(bgr);
+    if (record_frame) record();
+  }
+
+  /// Restarts the record at the latest tracked frame, which becomes frame 0 (the motion's
+  /// reference): the object is found and tracked from an unoccluded view, and the episode starts
+  /// once the hand has arrived.
+  void rebase() {
+    frames_ = 0;
     record();
   }
 

@@ -6,7 +6,8 @@
 //   a_t = a_r,t + offset + mask * L * pi(obs_t)      (policy::ResidualPolicy; none: open-loop replay)
 //   q_t = IK(a_t), warm-started from q_{t-1}, inside the joint limits and the velocity box
 // is sent; the camera frame after each command is tracked online (ObjectObserver), which gives the
-// policy its object features and the reward its tracks.
+// policy its object features and the reward its tracks. The object is found in the frame after the
+// reset (the robot at home, nothing in front of it) and followed through the approach.
 //
 // Frames: frame 0 is the one after the approach (the robot at a_r,0, as the human's hand is in the
 // human reference's frame 0); frame t follows command t, t = 1 .. T-1. The rewards of frames 1..T-1
@@ -135,6 +136,9 @@ template <class Env, class Tracker, class AfterCommand>
 
   safety.reset({plan.q_home, plan.objects});
   after_command(safety.inner());
+  // The object is found with the robot at home (nothing in front of it) and followed through the
+  // approach; the record restarts once the hand is at a_r,0.
+  timed(out.times.tracking_s, [&] { observer.begin(grab(), what); });
   // The first configuration from home, with reproducible restarts if home does not converge.
   retarget::DampedLeastSquaresOptions<Robot> first_options;
   first_options.restarts.max_restarts = 50;
@@ -148,10 +152,17 @@ template <class Env, class Tracker, class AfterCommand>
   for (long k = 1; k <= periods; ++k) {
     send(Configuration<Robot>(k == periods ? q0 : Configuration<Robot>(plan.q_home + delta * (static_cast<double>(k) / static_cast<double>(periods)))));
     ++out.approach_steps;
+    if (k < periods) {
+      const cv::Mat frame = grab();
+      timed(out.times.tracking_s, [&] { observer.add(frame, false); });
+    }
   }
   out.frames.reserve(static_cast<std::size_t>(steps));
   out.frames.push_back(grab());
-  timed(out.times.tracking_s, [&] { observer.begin(out.frames.back(), what); });
+  timed(out.times.tracking_s, [&] {
+    observer.add(out.frames.back(), false);
+    observer.rebase();
+  });
 
   const auto observation = [&](int t) {
     policy::ResidualObservation<float> obs;

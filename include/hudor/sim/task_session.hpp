@@ -99,7 +99,7 @@ class TaskSession {
   [[nodiscard]] int steps() const { return static_cast<int>(targets_.size()); }
   /// The human's object centroid trajectory (px), one per control step (for plots).
   [[nodiscard]] const std::vector<Eigen::Vector2d>& human_centroids_px() const { return human_centroids_px_; }
-  /// Where the demonstration's object was seen (world, m, on its surface plane).
+  /// Where the demonstration's object was seen in the video's first frame (world, m, on its surface plane).
   [[nodiscard]] const Eigen::Vector3d& demo_object_location() const { return demo_location_; }
   [[nodiscard]] MujocoEnvironment<Robot>& environment() { return *env_; }
   [[nodiscard]] env::SafetyLayer<MujocoEnvironment<Robot>>& safety() { return *safety_; }
@@ -189,26 +189,29 @@ class TaskSession {
   }
 
   void build_human_reference() {
+    // Every video frame from the first (the hand still away) is tracked; the control steps' frames
+    // are kept, the first of them as frame 0.
     vision::DemonstrationFrameReader reader(options_.demo_dir, demo_);
-    std::vector<cv::Mat> frames;
-    for (int k = 0; k < aligned_.size(); ++k) {
-      const int want = aligned_.frame_index[static_cast<std::size_t>(k)];
-      cv::Mat frame;
-      while (reader.position() <= want) {
-        frame = reader.next();
-        if (frame.empty())
-          throw SimError(options_.demo_dir.string() + ": the video ends before frame " + std::to_string(want));
-      }
-      frames.push_back(frame);
-    }
     const std::string what = options_.demo_dir.string() + " (human video)";
-    demo_location_ = locate(frames.front(), what);
-    pipeline::ObjectObserver<Tracker> observer(Tracker{}, observer_options_, static_cast<int>(frames.size()));
-    observer.begin(frames.front(), what);
-    human_centroids_px_.push_back(observer.centroid().cast<double>().cwiseProduct(Eigen::Vector2d(frames.front().cols, frames.front().rows)));
-    for (std::size_t k = 1; k < frames.size(); ++k) {
-      observer.add(frames[k]);
-      human_centroids_px_.push_back(observer.centroid().cast<double>().cwiseProduct(Eigen::Vector2d(frames[k].cols, frames[k].rows)));
+    const std::vector<int>& wanted = aligned_.frame_index;
+    pipeline::ObjectObserver<Tracker> observer(Tracker{}, observer_options_, static_cast<int>(wanted.size()));
+    std::vector<cv::Mat> frames;
+    std::size_t next = 0;
+    for (int k = 0; next < wanted.size(); ++k) {
+      const cv::Mat frame = reader.next();
+      if (frame.empty()) throw SimError(options_.demo_dir.string() + ": the video ends before frame " + std::to_string(wanted[next]));
+      if (k == 0) {
+        demo_location_ = locate(frame, what);
+        observer.begin(frame, what);
+      }
+      const bool keep = k == wanted[next];
+      if (k > 0) observer.add(frame, keep && next > 0);
+      if (keep && next == 0) observer.rebase();
+      if (keep) {
+        frames.push_back(frame);
+        human_centroids_px_.push_back(observer.centroid().cast<double>().cwiseProduct(Eigen::Vector2d(frame.cols, frame.rows)));
+        ++next;
+      }
     }
     human_.tracks = observer.tracks();
     human_.width_px = frames.front().cols;
