@@ -133,7 +133,9 @@ class CheckpointWriter {
   }
 
  private:
-  void append(const void* p, std::size_t n) { payload_.append(static_cast<const char*>(p), n); }
+  void append(const void* p, std::size_t n) {
+    if (n > 0) payload_.append(static_cast<const char*>(p), n);
+  }
   std::string payload_;
 };
 
@@ -182,7 +184,7 @@ class CheckpointReader {
     const std::string_view view = next(name);
     if (view.size() != n)
       throw error(name, "holds " + std::to_string(view.size()) + " bytes, expected " + std::to_string(n));
-    std::memcpy(data, view.data(), n);
+    if (n > 0) std::memcpy(data, view.data(), n);  // an empty matrix's data() may be null
   }
 
   template <class T>

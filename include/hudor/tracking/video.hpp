@@ -58,7 +58,9 @@ inline std::vector<int> subsample_on_timestamps(std::span<const double> timestam
 /// not increase, or when rate_hz exceeds its own rate.
 inline VideoFrames read_video(const std::filesystem::path& path, double rate_hz = 0) {
   if (!std::filesystem::is_regular_file(path)) throw TrackingError("video file '" + path.string() + "' does not exist");
-  cv::VideoCapture capture(path.string());
+  // FFmpeg, the backend that decodes video files: letting OpenCV probe every backend also starts
+  // the camera ones (gphoto2 scans USB and leaks what it found, as LeakSanitizer reports).
+  cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
   if (!capture.isOpened()) throw TrackingError("video file '" + path.string() + "' cannot be opened as a video");
   const double container_fps = capture.get(cv::CAP_PROP_FPS);
   VideoFrames all;

@@ -21,7 +21,7 @@ class DemonstrationFrameReader {
  public:
   DemonstrationFrameReader(const std::filesystem::path& dir, const retarget::Demonstration& demo)
       : path_(dir / demo.frames.path), source_(demo.frames.source), extension_(demo.frames.image_extension), count_(demo.frames.size()) {
-    if (source_ == retarget::FrameSource::video && !video_.open(path_.string()))
+    if (source_ == retarget::FrameSource::video && !video_.open(path_.string(), cv::CAP_FFMPEG))  // FFmpeg: see tracking/video.hpp
       throw retarget::RetargetError(path_.string() + ": cannot open the video");
   }
 
