@@ -46,17 +46,10 @@ constexpr const char* k_usage =
 class TrajectoryLog {
  public:
   TrajectoryLog(const fs::path& path, int keep, bool resume) : path_(path) {
-    std::vector<std::string> rows;
-    if (resume) {
-      std::ifstream in(path);
-      std::string line;
-      std::getline(in, line);
-      while (std::getline(in, line))
-        if (std::atoi(line.c_str()) <= keep) rows.push_back(line);
-    }
+    const std::vector<std::string> rows = resume ? pl::episode_rows_up_to(path, k_header, keep, 0) : std::vector<std::string>{};
     out_.open(path, std::ios::trunc);
     if (!out_) throw pl::PipelineError(path.string() + ": cannot write");
-    out_ << "episode,frame,x_px,y_px,true_x_px,true_y_px\n";
+    out_ << k_header << "\n";
     for (const auto& r : rows) out_ << r << "\n";
   }
   /// The tracked centroids, and the simulator's true object position in the image when known.
@@ -71,6 +64,7 @@ class TrajectoryLog {
   }
 
  private:
+  static constexpr const char* k_header = "episode,frame,x_px,y_px,true_x_px,true_y_px";
   fs::path path_;
   std::ofstream out_;
 };
@@ -188,12 +182,6 @@ int run(int argc, char** argv) {
     if (!result.rollout.refusals.empty())
       std::cerr << "hudor-train [" << name << "] " << what << ": the safety layer refused " << result.rollout.refusals.size()
                 << " commands; the first: " << result.rollout.refusals.front() << "\n";
-    if (save_frames && episode == 1) {
-      const fs::path dir = out / "frames" / "episode_1";
-      fs::create_directories(dir);
-      for (std::size_t k = 0; k < result.rollout.frames.size(); ++k)
-        cv::imwrite((dir / hudor::retarget::image_frame_name(static_cast<int>(k), ".png")).string(), result.rollout.frames[k]);
-    }
     pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
     s.episode_s = pl::internal::seconds_since(t0);
     log.append(s);

@@ -6,6 +6,7 @@
 // written file), so that --resume continues a run exactly where its last checkpoint left it.
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -42,6 +43,30 @@ inline constexpr const char* k_training_log_header =
     "episode,reward,raw_reward,success,measure,steps,ik_not_converged,refused,physics_s,render_s,tracking_s,ik_s,policy_s,"
     "reward_s,learning_s,episode_s,critic_loss,actor_loss,global_step";
 
+/// The data rows of a run's CSV file whose first field (the episode) is at most keep: what a resumed
+/// run keeps of a log written after its last checkpoint. Throws PipelineError naming the file and
+/// the line when the header is not `header` or an episode is not an integer >= min_episode.
+[[nodiscard]] inline std::vector<std::string> episode_rows_up_to(const std::filesystem::path& path, const std::string& header, int keep,
+                                                                 int min_episode) {
+  std::ifstream in(path);
+  if (!in) throw PipelineError(path.string() + ": cannot read the log of the run to resume");
+  std::string line;
+  std::getline(in, line);
+  if (line != header) throw PipelineError(path.string() + ": line 1 is not the header '" + header + "'");
+  std::vector<std::string> kept;
+  int number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::string field = line.substr(0, line.find(','));
+    char* end = nullptr;
+    const long episode = std::strtol(field.c_str(), &end, 10);
+    if (field.empty() || *end != '\0' || episode < min_episode)
+      throw PipelineError(path.string() + ": line " + std::to_string(number) + ": field 'episode' = '" + field + "'");
+    if (episode <= keep) kept.push_back(line);
+  }
+  return kept;
+}
+
 /// The CSV log of a training run. Opening it for a resumed run keeps the rows up to the
 /// checkpoint's episode and drops any later ones (written after the last checkpoint).
 class TrainingLog {
@@ -49,18 +74,7 @@ class TrainingLog {
   TrainingLog(const std::filesystem::path& path, int keep_episodes) : path_(path) {
     std::vector<std::string> kept;
     if (keep_episodes > 0) {
-      std::ifstream in(path);
-      if (!in) throw PipelineError(path.string() + ": cannot read the log of the run to resume");
-      std::string line;
-      std::getline(in, line);
-      if (line != k_training_log_header) throw PipelineError(path.string() + ": line 1 is not the training log header");
-      int number = 1;
-      while (std::getline(in, line)) {
-        ++number;
-        const int episode = std::atoi(line.substr(0, line.find(',')).c_str());
-        if (episode < 1) throw PipelineError(path.string() + ": line " + std::to_string(number) + ": field 'episode' = '" + line.substr(0, line.find(',')) + "'");
-        if (episode <= keep_episodes) kept.push_back(line);
-      }
+      kept = episode_rows_up_to(path, k_training_log_header, keep_episodes, 1);
       if (static_cast<int>(kept.size()) != keep_episodes)
         throw PipelineError(path.string() + ": holds " + std::to_string(kept.size()) + " episodes, the checkpoint " + std::to_string(keep_episodes));
     }

@@ -59,6 +59,16 @@ namespace hudor::sim {
   return objects;
 }
 
+/// The demonstration aligned at rate_hz with its fingertips in the robot base frame: the replayed
+/// fingertip targets a_r, before any IK.
+[[nodiscard]] inline retarget::AlignedDemonstration align_for_replay(const retarget::Demonstration& demo,
+                                                                   const retarget::Calibration& calibration, double rate_hz) {
+  retarget::AlignmentOptions alignment;
+  alignment.rate_hz = rate_hz;
+  return retarget::align_demonstration(retarget::fingertips_in_robot_frame(demo.fingertips, calibration), demo.frames.time_s,
+                                       demo.pinch, alignment);
+}
+
 /// Aligns demo at rate_hz and retargets it with solver, the first step seeded from q_start (the
 /// scene's home configuration, where the robot starts), then each step from the one before. A
 /// frame whose first solution breaks a velocity limit is re-solved inside the velocity box when
@@ -72,11 +82,8 @@ template <RobotModel Robot, class Solver>
                                                                            double rate_hz, int first_step_restarts = 50,
                                                                            bool enforce_velocity_limits = true) {
   retarget::check_fingertip_order<Robot>();
-  retarget::AlignmentOptions alignment;
-  alignment.rate_hz = rate_hz;
   retarget::RetargetedDemonstration<Robot> out;
-  out.aligned = retarget::align_demonstration(retarget::fingertips_in_robot_frame(demo.fingertips, calibration), demo.frames.time_s,
-                                              demo.pinch, alignment);
+  out.aligned = align_for_replay(demo, calibration, rate_hz);
   retarget::FingertipTrajectory<Robot> trajectory;
   for (int k = 0; k < out.aligned.size(); ++k) {
     trajectory.time_s.push_back(static_cast<double>(k) / rate_hz);

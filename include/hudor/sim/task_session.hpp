@@ -70,10 +70,10 @@ class TaskSession {
     env_ = std::make_unique<MujocoEnvironment<Robot>>(env_options, task_->scene_content({}));
     safety_ = std::make_unique<env::SafetyLayer<MujocoEnvironment<Robot>>>(*env_, safety_limits(*env_));
     q_home_ = MujocoEnvironment<Robot>::default_home_configuration();
-    // a_r: the demonstration aligned at the control rate, in the robot base frame.
-    const auto retargeted = retarget_for_replay<Robot>(demo_, demo_.calibration, retarget::DampedLeastSquaresIk<Robot>(), q_home_,
-                                                       description_.control_rate_hz);
-    aligned_ = retargeted.aligned;
+    // a_r: the demonstration aligned at the control rate, in the robot base frame (the rollout
+    // solves the IK of each step itself).
+    retarget::check_fingertip_order<Robot>();
+    aligned_ = align_for_replay(demo_, demo_.calibration, description_.control_rate_hz);
     if (aligned_.size() > description_.max_episode_steps)
       throw SimError(options.demo_dir.string() + ": the demonstration has " + std::to_string(aligned_.size()) +
                      " control steps, more than the task's episode.max_steps = " + std::to_string(description_.max_episode_steps));
