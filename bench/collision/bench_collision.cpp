@@ -1,16 +1,20 @@
 // hudor::collision on the generated JACO + Allegro (341 self pairs + 21 hand-table pairs):
 // every pair exact, with a 2 cm cutoff (capsule bounds beyond it), gradients of all pairs, and
-// the 8-row IK constraint term at a 1 cm margin. Configurations are random within the limits and
-// contact-free, pre-generated and rotated through.
+// the 8-row IK constraint term at a 1 cm margin, and one trajectory step of the fingertip IK with
+// and without the table rows (TableClearanceIk against DampedLeastSquaresIk, the same problems:
+// the tips of a configuration moved by up to 0.02 rad per joint, seeded from the unmoved one).
+// Configurations are random within the limits and contact-free, pre-generated and rotated through.
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <vector>
 
 #include "hudor/collision/self_collision.hpp"
+#include "hudor/collision/table_clearance_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 
 namespace {
@@ -86,10 +90,54 @@ void BM_constraint_rows_8_margin_1cm(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(rows.rows(qs[i++ % qs.size()], r, jac));
 }
 
+// A control step: the seed, and tip targets of the seed moved by up to 0.02 rad per joint.
+struct Step {
+  Q seed;
+  hudor::TipPositions<Robot> targets;
+};
+
+const std::vector<Step>& steps() {
+  static const std::vector<Step> out = [] {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> d(-0.02, 0.02);
+    const hudor::retarget::JointBounds<Robot> bounds = hudor::retarget::JointBounds<Robot>::from_model();
+    std::vector<Step> s;
+    for (const Q& q : configurations()) {
+      Q moved = q;
+      for (int j = 0; j < Robot::dof; ++j) moved(j) += d(rng);
+      s.push_back({q, Robot::tip_positions(bounds.clamp(moved))});
+    }
+    return s;
+  }();
+  return out;
+}
+
+template <class Solver>
+void run_ik_step(benchmark::State& state, const Solver& solver) {
+  const auto& problems = steps();
+  std::size_t i = 0;
+  double residual = 0;
+  for (auto _ : state) {
+    const Step& p = problems[i++ % problems.size()];
+    const auto result = solver.solve(p.targets, p.seed);
+    residual = std::max(residual, static_cast<double>(result.residual_m));
+    benchmark::DoNotOptimize(result.q.data());
+  }
+  state.counters["worst_residual_mm"] = 1000.0 * residual;
+}
+
+void BM_ik_step_fingertips_only(benchmark::State& state) { run_ik_step(state, hudor::retarget::DampedLeastSquaresIk<Robot>()); }
+
+void BM_ik_step_table_clearance(benchmark::State& state) {
+  run_ik_step(state, TableClearanceIk<Robot>(Table::halfspace({0, 0, 1}, 0.0)));
+}
+
 }  // namespace
 
 BENCHMARK(BM_distances_exact)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_distances_cutoff_2cm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_distance_jacobians_cutoff_2cm)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_constraint_rows_8_margin_1cm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ik_step_fingertips_only)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ik_step_table_clearance)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

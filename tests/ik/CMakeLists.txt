@@ -14,5 +14,5 @@ endif()
 # Collision-aware IK: FCL through hudor::collision.
 if(TARGET hudor::collision AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/robots/jaco_allegro.hpp
    AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/collision/self_collision.hpp)
-  hudor_add_test(hudor_test_ik_collision SOURCES test_ik_collision.cpp LIBS hudor::collision)
+  hudor_add_test(hudor_test_ik_collision SOURCES test_ik_collision.cpp test_table_clearance_ik.cpp LIBS hudor::collision)
 endif()

@@ -118,6 +118,10 @@ struct SelfCollisionOptions {
   /// overlap at 71 % of random configurations and at mid-range, by 7.8 mm: the real palm has a
   /// recess there).
   std::vector<std::pair<std::string, std::string>> excluded_link_pairs{{"allegro_palm", "allegro_link_13"}};
+  /// Links (by name) whose rigid body, the link and every link fixed to it, is never checked
+  /// against the table: e.g. the fingertips (with the distal links they are fixed to), whose
+  /// contact with the table or with an object lying on it is the task's (their targets decide it).
+  std::vector<std::string> table_exempt_links;
   /// Which kinds to check, indexed by PairKind.
   std::array<bool, k_num_pair_kinds> check{true, true, true, true, true};
   /// Pairs whose bounding capsules are farther apart than this are not given to FCL: their
@@ -390,10 +394,18 @@ class SelfCollisionModel {
         pairs_.push_back({a, b, la, lb, kind});
       }
     }
+    std::vector<bool> table_exempt(idx(num_links), false);
+    for (const std::string& name : options_.table_exempt_links) {
+      const int link = link_index(name);
+      if (link < 0) throw CollisionError("SelfCollisionOptions.table_exempt_links: '" + name + "' is not a link of the model");
+      for (int k = 0; k < num_links; ++k)
+        if (body_[idx(k)] == body_[idx(link)]) table_exempt[idx(k)] = true;
+    }
     if (options_.table && options_.check[idx(static_cast<int>(PairKind::hand_table))]) {
       const int root_body = body_[idx(root_link())];
       for (int a = 0; a < num_shapes; ++a) {
         const int la = Robot::collision_shapes[idx(a)].link;
+        if (table_exempt[idx(la)]) continue;
         const bool hand = finger_[idx(la)] != -2;
         if (options_.palm_link.empty() ? body_[idx(la)] != root_body : hand)
           pairs_.push_back({a, -1, la, -1, PairKind::hand_table});
