@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -93,13 +94,16 @@ int main(int argc, char** argv) {
       objects = task->sample_initial_objects(rng);
     }
     const auto q_home = sim::MujocoEnvironment<Robot>::default_home_configuration();
-    const auto retargeted = sim::retarget_for_replay<Robot>(demo, demo.calibration, rt::DampedLeastSquaresIk<Robot>(), q_home,
-                                                            description.control_rate_hz);
+    // The fingertip targets with the hand's links kept off the table (sim::replay_ik).
+    const auto ik = sim::replay_ik<Robot>(env.robot_base_pose());
+    const auto retargeted = sim::retarget_for_replay<Robot>(demo, demo.calibration, ik, q_home, description.control_rate_hz);
     // A frame fails if its IK did not converge or its first solution broke a velocity limit (it was
     // then re-solved inside the velocity box, so what is sent stays within the limits).
     long ik_failures = 0, not_converged = 0, over_velocity = 0;
+    double clearance_m = std::numeric_limits<double>::infinity();  // of the hand's links above the table
     std::vector<hudor::Configuration<Robot>> trajectory;
     for (const auto& f : retargeted.frames) {
+      clearance_m = std::min(clearance_m, ik.clearance_m(f.q));
       not_converged += f.ik_status != rt::IkStatus::converged;
       over_velocity += !f.velocity_ok;
       ik_failures += f.ik_status != rt::IkStatus::converged || !f.velocity_ok;
@@ -115,6 +119,7 @@ int main(int argc, char** argv) {
                                   {"measure", outcome.result.measure},
                                   {"frames", trajectory.size()},
                                   {"ik_failures", ik_failures},
+                                  {"min_link_table_clearance_m", clearance_m},
                                   {"refused_commands", outcome.refusals.size()}}
                        .dump()
                 << "\n";
@@ -122,7 +127,8 @@ int main(int argc, char** argv) {
       std::cout << task_name << ": replay " << (outcome.result.success ? "succeeded" : "failed") << ", measure "
                 << outcome.result.measure << " " << description.success_unit << " (threshold " << description.success_threshold
                 << "); " << trajectory.size() << " frames, " << ik_failures << " IK failures (" << not_converged << " not converged, "
-                << over_velocity << " over a velocity limit), " << outcome.approach_steps
+                << over_velocity << " over a velocity limit), the hand's links at least " << 1000.0 * clearance_m
+                << " mm above the table, " << outcome.approach_steps
                 << " approach steps (the object moved " << 100.0 * sim::object_moved_m(outcome.trace, outcome.approach_steps)
                 << " cm during them), " << outcome.refusals.size() << " refused commands\n";
     }

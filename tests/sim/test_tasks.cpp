@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -287,6 +288,7 @@ struct HumanAndReplay {
   sim::SuccessResult human;
   sim::SuccessResult replay;
   long ik_failures = 0;
+  double min_link_table_clearance_m = std::numeric_limits<double>::infinity();  // the hand's links but the fingertips' bodies
 };
 
 // hudor-make-demo then hudor-replay, in memory (no video): the scripted human's run, and the open-loop
@@ -304,13 +306,14 @@ HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed, co
   SimEnv env(replay_options, scene.task->scene_content({}));
   hudor::env::SafetyLayer safety(env, hudor::env::SafetyLimits<JacoAllegro>::from_model(env.control_period_s()));
   const auto q_home = SimEnv::default_home_configuration();
-  const auto retargeted = sim::retarget_for_replay<JacoAllegro>(run.demonstration, run.demonstration.calibration,
-                                                                hudor::retarget::DampedLeastSquaresIk<JacoAllegro>(), q_home,
+  const auto ik = sim::replay_ik<JacoAllegro>(env.robot_base_pose());
+  const auto retargeted = sim::retarget_for_replay<JacoAllegro>(run.demonstration, run.demonstration.calibration, ik, q_home,
                                                                 d.control_rate_hz);
   HumanAndReplay out;
   out.human = run.result;
   std::vector<hudor::Configuration<JacoAllegro>> trajectory;
   for (const auto& f : retargeted.frames) {
+    out.min_link_table_clearance_m = std::min(out.min_link_table_clearance_m, ik.clearance_m(f.q));
     out.ik_failures += f.ik_status != hudor::retarget::IkStatus::converged || !f.velocity_ok;
     trajectory.push_back(f.q);
   }
@@ -357,14 +360,19 @@ TEST_CASE("open-loop replay of the human's demonstration does not pick up the br
   CHECK_FALSE(r.replay.success);
 }
 
-TEST_CASE("in the open-loop replay of paper sliding at seed 0 the robot's fingertips never touch the sheet", "[sim][tasks][replay]") {
+TEST_CASE("in the open-loop replay of paper sliding at seed 0 the fingertips never touch the sheet", "[sim][tasks][replay]") {
   // The human's contact is not reproduced: the pads the human pressed on the sheet are replayed
-  // about 11 mm higher (the headset's depth bias), and the fingertip-only IK poses the fingers with
-  // their links below the tips, so the links meet the sheet first (docs/sim_tasks_gap.md).
+  // about 11 mm higher (the headset's depth bias) and the robot's tip spheres are larger, so at this
+  // seed's draw of the estimate errors no pad reaches the sheet. The replay's IK keeps the hand's
+  // other links 5 mm above the table (their margin); they may graze the 2 mm sheet where the IK is
+  // held by the velocity limits, never go through the table as a fingertip-only IK's did (2-3 cm).
   const ContactCountingPaperTask counting(description("paper_sliding"));
   const HumanAndReplay r = human_then_replay("paper_sliding", 0, &counting);
   INFO("human " << r.human.measure << " cm, replay " << r.replay.measure << " cm; sheet contacts: " << counting.tip_contacts
-                << " with fingertips, " << counting.other_robot_contacts << " with other robot links");
+                << " with fingertips, " << counting.other_robot_contacts << " with other robot links; links at least "
+                << 1000.0 * r.min_link_table_clearance_m << " mm above the table");
   CHECK(r.human.success);
+  CHECK_FALSE(r.replay.success);
   CHECK(counting.tip_contacts == 0);
+  CHECK(r.min_link_table_clearance_m > -0.002);
 }

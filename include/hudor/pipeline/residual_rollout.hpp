@@ -13,8 +13,10 @@
 // human reference's frame 0); frame t follows command t, t = 1 .. T-1. The rewards of frames 1..T-1
 // belong to the actions 1..T-1.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,6 +60,9 @@ struct RolloutRecord {
   Eigen::Matrix<double, 12, Eigen::Dynamic> residual_m;  ///< a_t - a_r,t - offset, t = 1 .. T-1 (columns)
   int ik_not_converged = 0;        ///< steps whose IK stopped before converging (within the box)
   double worst_ik_residual_m = 0;  ///< the largest fingertip error of a step's IK
+  /// The smallest collision clearance an IK solution reported (infinity for an IK without a
+  /// collision term; collision::TableClearanceIk: the hand's links above the table).
+  double min_clearance_m = std::numeric_limits<double>::infinity();
   long approach_steps = 0;
   std::vector<std::string> refusals;  ///< the safety layer's reports of refused commands
   RolloutTimes times;
@@ -92,13 +97,17 @@ template <RobotModel Robot>
   return tips.template cast<float>().reshaped();
 }
 
-/// Runs one episode (see the file comment). policy may be null only in ResidualMode::replay.
+/// Runs one episode (see the file comment) with ik, any solver with solve(targets, seed, bounds)
+/// -> IkResult (retarget::DampedLeastSquaresIk, collision::TableClearanceIk, ...), warm-started
+/// from the previous step inside the joint limits and the velocity box; the first configuration
+/// is its solution from a plain IK's (with restarts) from home. policy may be null only in
+/// ResidualMode::replay.
 /// after_command(env) is called after the reset and after every command (e.g. to record the
 /// task's success state). Throws PipelineError if the object is not found in frame 0.
-template <class Env, class Tracker, class AfterCommand>
+template <class Env, class Ik, class Tracker, class AfterCommand>
   requires env::Environment<Env>
 [[nodiscard]] RolloutRecord<typename Env::Robot> run_rollout(env::SafetyLayer<Env>& safety, const RolloutPlan<typename Env::Robot>& plan,
-                                                             ObjectObserver<Tracker>& observer, policy::ResidualPolicy<float>* policy,
+                                                             const Ik& ik, ObjectObserver<Tracker>& observer, policy::ResidualPolicy<float>* policy,
                                                              ResidualMode mode, AfterCommand&& after_command,
                                                              const std::string& what = "episode") {
   using Robot = typename Env::Robot;
@@ -143,9 +152,13 @@ template <class Env, class Tracker, class AfterCommand>
   retarget::DampedLeastSquaresOptions<Robot> first_options;
   first_options.restarts.max_restarts = 50;
   const retarget::DampedLeastSquaresIk<Robot> first_ik(first_options);
-  const retarget::DampedLeastSquaresIk<Robot> ik;
   Configuration<Robot> q0;
-  timed(out.times.ik_s, [&] { q0 = first_ik.solve(offset_tips(plan.targets.front()), plan.q_home).q; });
+  timed(out.times.ik_s, [&] {
+    const TipPositions<Robot> first_targets = offset_tips(plan.targets.front());
+    const auto first = ik.solve(first_targets, first_ik.solve(first_targets, plan.q_home).q, limits);
+    q0 = first.q;
+    out.min_clearance_m = std::min(out.min_clearance_m, static_cast<double>(first.clearance_m));
+  });
   // The approach: a straight line in joint space within the velocity limits, ending on q0.
   const Configuration<Robot> delta = q0 - plan.q_home;
   const long periods = std::max(1L, static_cast<long>(std::ceil(delta.cwiseAbs().cwiseQuotient(max_step).maxCoeff())));
@@ -193,6 +206,7 @@ template <class Env, class Tracker, class AfterCommand>
     timed(out.times.ik_s, [&] { result = ik.solve(targets, q_prev, box); });
     out.ik_not_converged += result.status != retarget::IkStatus::converged;
     out.worst_ik_residual_m = std::max(out.worst_ik_residual_m, static_cast<double>(result.residual_m));
+    out.min_clearance_m = std::min(out.min_clearance_m, static_cast<double>(result.clearance_m));
     send(result.q);
     q_prev = safety.hold_target();
     out.frames.push_back(grab());

@@ -70,6 +70,7 @@ class TaskSession {
     env_ = std::make_unique<MujocoEnvironment<Robot>>(env_options, task_->scene_content({}));
     safety_ = std::make_unique<env::SafetyLayer<MujocoEnvironment<Robot>>>(*env_, safety_limits(*env_));
     q_home_ = MujocoEnvironment<Robot>::default_home_configuration();
+    ik_ = std::make_unique<collision::TableClearanceIk<Robot>>(replay_ik<Robot>(env_->robot_base_pose()));
     // a_r: the demonstration aligned at the control rate, in the robot base frame (the rollout
     // solves the IK of each step itself).
     retarget::check_fingertip_order<Robot>();
@@ -103,6 +104,8 @@ class TaskSession {
   [[nodiscard]] const Eigen::Vector3d& demo_object_location() const { return demo_location_; }
   [[nodiscard]] MujocoEnvironment<Robot>& environment() { return *env_; }
   [[nodiscard]] env::SafetyLayer<MujocoEnvironment<Robot>>& safety() { return *safety_; }
+  /// The rollouts' IK: fingertip targets with the hand's links kept off the table (replay_ik).
+  [[nodiscard]] const collision::TableClearanceIk<Robot>& ik() const { return *ik_; }
   [[nodiscard]] const pipeline::ObjectObserverOptions& observer_options() const { return observer_options_; }
 
   /// The reward settings of the task description.
@@ -163,7 +166,7 @@ class TaskSession {
     plan.targets = targets_;
     plan.offset_m = out.offset_m;
     pipeline::ObjectObserver<Tracker> observer(Tracker{}, observer_options_, steps());
-    out.rollout = pipeline::run_rollout(*safety_, plan, observer, policy, mode,
+    out.rollout = pipeline::run_rollout(*safety_, plan, *ik_, observer, policy, mode,
                                         [&](MujocoEnvironment<Robot>& env) { out.trace.push_back(task_->observe(env.scene())); }, what);
     out.result = task_->success(out.trace);
     return out;
@@ -228,6 +231,7 @@ class TaskSession {
   std::unique_ptr<MujocoEnvironment<Robot>> env_;
   std::unique_ptr<env::SafetyLayer<MujocoEnvironment<Robot>>> safety_;
   Configuration<Robot> q_home_;
+  std::unique_ptr<collision::TableClearanceIk<Robot>> ik_;
   retarget::AlignedDemonstration aligned_;
   std::vector<TipPositions<Robot>> targets_;
   std::vector<env::ObjectPose> demo_objects_;
