@@ -153,6 +153,32 @@ TEST_CASE("too few visible points is a status or a RewardError, never NaN") {
   CHECK(object_motion(tracks, options).allFinite());
 }
 
+TEST_CASE("use_occluded_estimates scores every point at its tracked position: the same motion as all points visible") {
+  // Occluded points carried with the object (as the rigid tracker does): with the option, the
+  // motion is the one of the fully visible tracks; without it, of the visible points only.
+  const auto object = random_object(40, 12);
+  const PointTracksd all = rigid_tracks(object, 6, [](int t) { return 0.04 * t; }, shift_of);
+  PointTracksd occluded = all;
+  for (int n = 0; n < 40; ++n) {
+    occluded.visible(0, n) = n % 7 != 0;      // some hidden in frame 0
+    for (int t = 3; t < 6; ++t) occluded.visible(t, n) = n < 10;  // most hidden later
+  }
+  MotionOptions options;
+  options.use_occluded_estimates = true;
+  const auto expected = object_motion(all);
+  const auto got = object_motion(occluded, options);
+  CHECK((got - expected).cwiseAbs().maxCoeff() < 1e-9);
+  // Without the option the frames differ (other point sets), and the hidden points would fail a
+  // frame with a higher minimum; with it no frame ever lacks points.
+  CHECK((object_motion(occluded) - expected).cwiseAbs().maxCoeff() > 1e-6);
+  for (int n = 0; n < 40; ++n) occluded.visible(4, n) = false;
+  MotionOptions strict;
+  strict.min_visible_points = 5;
+  CHECK_THROWS_AS(object_motion(occluded, strict), RewardError);
+  strict.use_occluded_estimates = true;
+  CHECK((object_motion(occluded, strict) - expected).cwiseAbs().maxCoeff() < 1e-9);
+}
+
 TEST_CASE("the sparse reward is zero before the last k frames") {
   const auto object = random_object(20, 10);
   const auto human = object_motion(rigid_tracks(object, 10, [](int) { return 0.0; }, shift_of));

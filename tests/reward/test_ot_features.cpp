@@ -75,6 +75,18 @@ TEST_CASE("Point-OT ignores hidden points") {
                     Catch::Contains("'visible'") && Catch::Contains("frame 2 has 2"));
 }
 
+TEST_CASE("Point-OT with use_occluded_estimates scores hidden points at their positions, as if visible") {
+  auto human = square_tracks(3, 30, [](int) { return Eigen::Vector2d(0, 0); });
+  auto robot = square_tracks(3, 30, [](int t) { return Eigen::Vector2d(3.0 * t, 1.0); });
+  hudor::reward::PointOtOptions options;
+  const Eigen::VectorXd visible = hudor::reward::point_ot_rewards(human, robot, options);
+  for (int n = 0; n < 30; ++n) robot.visible(2, n) = n < 2;  // too few to score without the option
+  human.visible(1, 5) = false;
+  options.use_occluded_estimates = true;
+  const Eigen::VectorXd estimates = hudor::reward::point_ot_rewards(human, robot, options);
+  CHECK((estimates - visible).cwiseAbs().maxCoeff() < 1e-12);
+}
+
 TEST_CASE("area resizing averages the pixels each output pixel covers") {
   Eigen::ArrayXXf in(4, 6);
   for (int y = 0; y < 4; ++y)

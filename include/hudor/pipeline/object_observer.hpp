@@ -29,6 +29,9 @@ struct ObjectObserverOptions {
   int grid_size = 50;           ///< query grid (grid_query_points): the reference uses 50 to 100
   int min_mask_pixels = 50;     ///< a smaller first-frame mask means the object was not found
   int min_visible_points = 3;   ///< fewest points for a motion (reward::MotionOptions)
+  /// The observation's motion scores occluded points at the tracker's estimates, as the rewards
+  /// do (RewardSettings::use_occluded_estimates, reward::MotionOptions::use_occluded_estimates).
+  bool use_occluded_estimates = true;
 };
 
 /// The object mask of a first frame (BGR); throws PipelineError naming `what` when it holds fewer
@@ -136,6 +139,7 @@ class ObjectObserver {
     reward::MotionOptions m;
     m.min_visible_points = options_.min_visible_points;
     m.normalisation = reward::ImageNormalisation{static_cast<double>(width_), static_cast<double>(height_), 2.0 * std::numbers::pi};
+    m.use_occluded_estimates = options_.use_occluded_estimates;
     return m;
   }
 
@@ -150,9 +154,9 @@ class ObjectObserver {
     centroid_ = Eigen::Vector2f(mean.x() / static_cast<float>(width_), mean.y() / static_cast<float>(height_));
     // The motion of this frame against the first: object_motion over the pair (frame 0, frame t).
     pair_.frame(0) = tracks_.frame(0);
-    pair_.visible.row(0).setConstant(true);  // every estimate, as the rewards (RewardSettings::use_occluded_estimates)
+    pair_.visible.row(0) = tracks_.visible.row(0);
     pair_.frame(1) = tracks_.frame(t);
-    pair_.visible.row(1).setConstant(true);
+    pair_.visible.row(1) = tracks_.visible.row(t);
     Eigen::Matrix<float, 3, 2> m = Eigen::Matrix<float, 3, 2>::Zero();
     const reward::MotionResult result = reward::object_motion(pair_, motion_options(), workspace_, m);
     motion_ok_ = result.ok();

@@ -83,15 +83,21 @@ struct RewardSettings {
   bool use_occluded_estimates = true;
 };
 
-/// The object motion of tracks as the rewards compute it (normalised by the image size; occluded
-/// points at their estimates when settings.use_occluded_estimates). Throws RewardError naming `what`.
-[[nodiscard]] inline reward::ObjectMotionf scored_motion(tracking::PointTracksf tracks, int width_px, int height_px,
-                                                        const RewardSettings& settings, const std::string& what) {
-  if (settings.use_occluded_estimates) tracks.visible.setConstant(true);
+/// The options of the object motion as the rewards compute it: normalised by the image size,
+/// occluded points at their estimates when settings.use_occluded_estimates.
+[[nodiscard]] inline reward::MotionOptions scored_motion_options(int width_px, int height_px, const RewardSettings& settings) {
   reward::MotionOptions m;
   m.min_visible_points = settings.min_visible_points;
   m.normalisation = reward::ImageNormalisation{static_cast<double>(width_px), static_cast<double>(height_px)};
-  return reward::object_motion(tracks, m, what);
+  m.use_occluded_estimates = settings.use_occluded_estimates;
+  return m;
+}
+
+/// The object motion of tracks as the rewards compute it (scored_motion_options). Throws
+/// RewardError naming `what`.
+[[nodiscard]] inline reward::ObjectMotionf scored_motion(const tracking::PointTracksf& tracks, int width_px, int height_px,
+                                                        const RewardSettings& settings, const std::string& what) {
+  return reward::object_motion(tracks, scored_motion_options(width_px, height_px, settings), what);
 }
 
 /// One robot episode as the rewards see it: its frames (BGR) and the object's tracks through them.
@@ -106,9 +112,18 @@ class EpisodeRewarder {
  public:
   EpisodeRewarder(RewardKind kind, HumanReference human, RewardSettings settings)
       : kind_(kind), human_(std::move(human)), settings_(settings), scaler_(settings.target_total) {
-    if (settings_.use_occluded_estimates) human_.tracks.visible.setConstant(true);
-    human_.motion = scored_motion(human_.tracks, human_.width_px, human_.height_px, settings_, "human reference tracks");
     if (human_.frames() < 2) throw PipelineError("EpisodeRewarder: the human reference has " + std::to_string(human_.frames()) + " frames");
+    motion_options_ = scored_motion_options(human_.width_px, human_.height_px, settings_);
+    human_.motion = scored_motion(human_.tracks, human_.width_px, human_.height_px, settings_, "human reference tracks");
+    try {
+      reward::validate_reward_inputs(human_.motion, human_.motion, settings_.object);
+    } catch (const hudor::Error& e) {
+      throw PipelineError(std::string("EpisodeRewarder: reward settings: ") + e.what());
+    }
+    point_ot_.normalisation = reward::ImageNormalisation{static_cast<double>(human_.width_px), static_cast<double>(human_.height_px)};
+    point_ot_.min_visible_points = settings_.min_visible_points;
+    point_ot_.use_occluded_estimates = settings_.use_occluded_estimates;
+    point_ot_.alignment = settings_.object.alignment;
   }
 
   [[nodiscard]] RewardKind kind() const { return kind_; }
@@ -121,38 +136,59 @@ class EpisodeRewarder {
 
   /// Per-frame rewards of the robot episode (one per robot frame), before scaling.
   [[nodiscard]] Eigen::VectorXd raw_rewards(const EpisodeObservations& episode, const std::string& what) const {
-    tracking::PointTracksf robot = *episode.tracks;
-    if (settings_.use_occluded_estimates) robot.visible.setConstant(true);
+    Eigen::VectorXd out;
+    raw_rewards(episode, what, out);
+    return out;
+  }
+
+  /// As above into out (resized only when its size is not the robot's frame count). The HuDOR and
+  /// Point-OT rewards allocate nothing once the rewarder has scored an episode as long (its
+  /// workspaces are kept: one rewarder per thread); Image-OT computes the frames' HOG features.
+  void raw_rewards(const EpisodeObservations& episode, const std::string& what, Eigen::VectorXd& out) const {
+    const tracking::PointTracksf& robot = *episode.tracks;
     const int t_robot = robot.num_frames();
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(t_robot);
-    try {
-      switch (kind_) {
-        case RewardKind::hudor: {
-          const reward::ObjectMotionf motion = scored_motion(robot, human_.width_px, human_.height_px, settings_, what + " (robot tracks)");
-          const Eigen::VectorXf r = reward::object_rewards(human_.motion, motion, settings_.object);
-          out.head(r.size()) = r.cast<double>();
-          break;
-        }
-        case RewardKind::point_ot: {
-          reward::PointOtOptions o;
-          o.normalisation = reward::ImageNormalisation{static_cast<double>(human_.width_px), static_cast<double>(human_.height_px)};
-          o.min_visible_points = settings_.min_visible_points;
-          o.alignment = settings_.object.alignment;
-          const Eigen::VectorXf r = reward::point_ot_rewards(human_.tracks, robot, o);
-          out.head(r.size()) = r.cast<double>();
-          break;
-        }
-        case RewardKind::image_ot: {
+    if (out.size() != t_robot) out.resize(t_robot);
+    out.setZero();
+    const auto fail = [&](const std::string& why) { throw PipelineError(what + ": " + reward_name(kind_) + " reward: " + why); };
+    const auto lost = [&](const reward::MotionResult& result, const std::string& tracks) {
+      fail(tracks + ": field 'visible': frame " + std::to_string(result.frame) + " has " + std::to_string(result.visible_points) +
+           " points to score, fewer than " + std::to_string(settings_.min_visible_points));
+    };
+    if (kind_ != RewardKind::image_ot) {
+      if (t_robot < 1 || robot.num_points() < 1)
+        fail("robot tracks: field 'shape': empty tracks (" + std::to_string(t_robot) + " frames, " + std::to_string(robot.num_points()) + " points)");
+      if (!robot.positions.allFinite()) fail("robot tracks: field 'positions': holds a non-finite value (NaN or infinity)");
+    }
+    switch (kind_) {
+      case RewardKind::hudor: {
+        const int length = reward::reward_length(human_.frames(), t_robot, settings_.object.alignment);
+        if (rewards_.size() < length) rewards_.resize(length);
+        auto r = rewards_.head(length);
+        const reward::MotionResult result = reward::episode_rewards(human_.motion, robot, motion_options_, settings_.object, workspace_, r);
+        if (!result.ok()) lost(result, "robot tracks");
+        out.head(length) = r.cast<double>();
+        break;
+      }
+      case RewardKind::point_ot: {
+        const int length = reward::reward_length(human_.frames(), t_robot, point_ot_.alignment);
+        if (rewards_.size() < length) rewards_.resize(length);
+        auto r = rewards_.head(length);
+        const reward::MotionResult result = reward::point_ot_rewards(human_.tracks, robot, point_ot_, point_ot_workspace_, r);
+        if (!result.ok()) lost(result, "robot or human tracks");
+        out.head(length) = r.cast<double>();
+        break;
+      }
+      case RewardKind::image_ot: {
+        try {
           const Eigen::MatrixXf features = frame_features(*episode.frames);
           const Eigen::VectorXf r = reward::image_ot_rewards(features, human_.features);
           out.head(r.size()) = r.cast<double>();
-          break;
+        } catch (const hudor::Error& e) {
+          fail(e.what());
         }
+        break;
       }
-    } catch (const hudor::Error& e) {
-      throw PipelineError(what + ": " + reward_name(kind_) + " reward: " + e.what());
     }
-    return out;
   }
 
   /// The auto-scaled per-frame rewards (fixes the scale on the first non-zero episode).
@@ -167,6 +203,12 @@ class EpisodeRewarder {
   HumanReference human_;
   RewardSettings settings_;
   reward::EpisodeRewardScaler scaler_;
+  reward::MotionOptions motion_options_;
+  reward::PointOtOptions point_ot_;
+  // Kept across episodes so that scoring one allocates nothing (not shared between threads).
+  mutable reward::RewardWorkspace<float> workspace_;
+  mutable reward::PointOtWorkspace<float> point_ot_workspace_;
+  mutable Eigen::VectorXf rewards_;
 };
 
 }  // namespace hudor::pipeline

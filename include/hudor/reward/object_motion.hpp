@@ -45,6 +45,11 @@ struct MotionOptions {
   int min_visible_points = 3;
   /// Off by default: translations in pixels, the rotation term in px^2.
   std::optional<ImageNormalisation> normalisation;
+  /// Score every point at its tracked position, visible or not: the visibility flags are ignored
+  /// (the reference code drops CoTracker's visibility and uses every predicted track; a tracker
+  /// that carries occluded points with the object's fitted motion, as the rigid tracker does,
+  /// gives estimates worth scoring). Off: only points visible in frame t and frame 1 count.
+  bool use_occluded_estimates = false;
 };
 
 /// Why object_motion stopped.
@@ -90,11 +95,12 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
   workspace.reserve(points);
   const Scalar* positions = tracks.positions.data();
   const bool* first_visible = tracks.visible.data();
+  const bool every_point = options.use_occluded_estimates;
 
   // An origin near the object keeps the cross products free of cancellation.
   Scalar ox = 0, oy = 0;
   for (int n = 0; n < points; ++n) {
-    if (first_visible[n]) {
+    if (every_point || first_visible[n]) {
       ox = positions[2 * n];
       oy = positions[2 * n + 1];
       break;
@@ -104,7 +110,7 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
   auto& weights = workspace.weights;
   Scalar count0 = 0, bx0 = 0, by0 = 0;
   for (int n = 0; n < points; ++n) {
-    const Scalar v = static_cast<Scalar>(first_visible[n]);
+    const Scalar v = every_point ? Scalar(1) : static_cast<Scalar>(first_visible[n]);
     const Scalar bx = positions[2 * n] - ox, by = positions[2 * n + 1] - oy;
     weights(0, 2 * n) = v;
     weights(0, 2 * n + 1) = 0;
@@ -143,7 +149,7 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
       count -= 1;
     };
     // Eight visibility bytes at a time: most words have every point of frame 0 still visible.
-    int n = 0;
+    int n = every_point ? points : 0;
     if constexpr (std::endian::native == std::endian::little) {
       constexpr std::uint64_t ones = 0x0101010101010101ull;
       for (; n + 8 <= points; n += 8) {

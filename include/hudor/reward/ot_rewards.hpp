@@ -94,6 +94,8 @@ struct PointOtOptions {
   int max_points = 256;
   /// Fewest visible points a frame of either set needs.
   int min_visible_points = 3;
+  /// Every point at its tracked position, visible or not (see MotionOptions::use_occluded_estimates).
+  bool use_occluded_estimates = false;
   /// Frames of unequal episodes: truncate, or take the human frame nearest in normalised time.
   Alignment alignment = Alignment::truncate;
   double scale = 1.0;
@@ -111,13 +113,13 @@ struct PointOtWorkspace {
 
 namespace internal {
 
-// The visible points of frame t, subsampled evenly to at most max_points, normalised; returns the count.
+// The visible points of frame t (every point with use_occluded_estimates), subsampled evenly to at most max_points, normalised; returns the count.
 template <class Scalar>
 int gather_points(const tracking::PointTracks<Scalar>& tracks, int t, const PointOtOptions& options,
                   std::vector<int>& indices, Eigen::Matrix<Scalar, Eigen::Dynamic, 2>& out) {
   indices.clear();
   for (int n = 0; n < tracks.num_points(); ++n)
-    if (tracks.visible(t, n)) indices.push_back(n);
+    if (options.use_occluded_estimates || tracks.visible(t, n)) indices.push_back(n);
   const int visible = static_cast<int>(indices.size());
   const int k = std::min(visible, std::max(1, options.max_points));
   if (out.rows() != k) out.resize(k, 2);
