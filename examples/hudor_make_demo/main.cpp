@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/arguments.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/sim/human_demo.hpp"
 
@@ -25,36 +26,18 @@ namespace {
 
 int main(int argc, char** argv) {
   std::string task;
-  std::filesystem::path out;
+  std::filesystem::path out, tasks_dir, robot;
   std::uint64_t seed = 0;
-  std::filesystem::path tasks_dir = std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks";
-  std::filesystem::path robot = std::filesystem::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf";
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) usage("option " + arg + " needs a value");
-    const std::string value = argv[++i];
-    if (arg == "--task") {
-      task = value;
-    } else if (arg == "--out") {
-      out = value;
-    } else if (arg == "--seed") {
-      try {
-        std::size_t used = 0;
-        seed = std::stoull(value, &used);
-        if (used != value.size()) throw std::invalid_argument(value);
-      } catch (const std::exception&) {
-        usage("--seed '" + value + "' is not a non-negative integer");
-      }
-    } else if (arg == "--tasks") {
-      tasks_dir = value;
-    } else if (arg == "--robot") {
-      robot = value;
-    } else {
-      usage("unknown option " + arg);
-    }
+  try {
+    const hudor::apps::Arguments args(argc, argv, {"--task", "--out", "--seed", "--tasks", "--robot"}, {});
+    task = args.required("--task");
+    out = args.required("--out");
+    seed = args.unsigned_integer("--seed", 0);
+    tasks_dir = args.text("--tasks", (std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks").string());
+    robot = args.text("--robot", (std::filesystem::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf").string());
+  } catch (const hudor::apps::ArgumentError& e) {
+    usage(e.what());
   }
-  if (task.empty()) usage("--task is required");
-  if (out.empty()) usage("--out is required");
   bool known = false;
   for (const char* name : hudor::sim::k_task_names) known = known || task == name;
   if (!known) usage("unknown task '" + task + "'");

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/arguments.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/sim/replay_pipeline.hpp"
@@ -34,41 +35,21 @@ namespace rt = hudor::retarget;
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::filesystem::path demo_dir;
+  std::filesystem::path demo_dir, tasks_dir, robot;
   std::string task_name;
   std::uint64_t seed = 0;
   bool json = false;
-  std::filesystem::path tasks_dir = std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks";
-  std::filesystem::path robot = std::filesystem::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf";
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--json") {
-      json = true;
-      continue;
-    }
-    if (i + 1 >= argc) usage("option " + arg + " needs a value");
-    const std::string value = argv[++i];
-    if (arg == "--demo") {
-      demo_dir = value;
-    } else if (arg == "--task") {
-      task_name = value;
-    } else if (arg == "--seed") {
-      try {
-        std::size_t used = 0;
-        seed = std::stoull(value, &used);
-        if (used != value.size() || value.front() == '-') throw std::invalid_argument(value);
-      } catch (const std::exception&) {
-        usage("--seed '" + value + "' is not a non-negative integer");
-      }
-    } else if (arg == "--tasks") {
-      tasks_dir = value;
-    } else if (arg == "--robot") {
-      robot = value;
-    } else {
-      usage("unknown option " + arg);
-    }
+  try {
+    const hudor::apps::Arguments args(argc, argv, {"--demo", "--task", "--seed", "--tasks", "--robot"}, {"--json"});
+    demo_dir = args.required("--demo");
+    task_name = args.text("--task", "");
+    seed = args.unsigned_integer("--seed", 0);
+    json = args.has("--json");
+    tasks_dir = args.text("--tasks", (std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks").string());
+    robot = args.text("--robot", (std::filesystem::path(HUDOR_SOURCE_DIR) / "robots" / "jaco_allegro.urdf").string());
+  } catch (const hudor::apps::ArgumentError& e) {
+    usage(e.what());
   }
-  if (demo_dir.empty()) usage("--demo is required");
   if (!std::filesystem::is_directory(demo_dir)) usage("--demo '" + demo_dir.string() + "' is not a directory");
   const std::filesystem::path work_dir = std::filesystem::temp_directory_path() / ("hudor-replay-" + std::to_string(::getpid()));
   try {

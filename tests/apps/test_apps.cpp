@@ -41,6 +41,9 @@ TEST_CASE("replay of a simulated paper-sliding demonstration reports the task's 
   const long ik_failures = j.at("ik_failures").get<long>();
   CHECK(ik_failures >= 0);
   CHECK(ik_failures <= frames);
+  // The replay's IK keeps the hand's links (but the fingertips' bodies) off the table: at worst
+  // grazing the 2 mm sheet where the velocity limits hold the IK short (docs/sim_tasks_gap.md).
+  CHECK(j.at("min_link_table_clearance_m").get<double>() > -0.002);
   // Every refused command is reported on stderr, one line each.
   const long refused = j.at("refused_commands").get<long>();
   long refusal_lines = 0;
@@ -119,6 +122,20 @@ TEST_CASE("hudor-replay with a malformed seed exits non-zero naming the value") 
   CHECK(r.exit_code != 0);
   CHECK(one_line(r.err));
   CHECK(r.err.find("1.5") != std::string::npos);
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("hudor-make-demo refuses a negative seed, a repeated option and a missing --out with one line each") {
+  const fs::path scratch = scratch_dir("make_demo_args");
+  for (const std::string& args : {std::string(" --task paper_sliding --out x --seed -1"), std::string(" --task paper_sliding --task card_sliding --out x"),
+                                  std::string(" --task paper_sliding")}) {
+    const Run r = run(quoted(HUDOR_MAKE_DEMO_EXE) + args, scratch);
+    INFO(args << " -> " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(one_line(r.err));
+    CHECK(r.out.empty());
+  }
+  CHECK(!fs::exists(scratch / "x"));
   fs::remove_all(scratch);
 }
 
