@@ -4,38 +4,12 @@
 
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <array>
 
 #include "hudor/collision/self_collision.hpp"
+#include "allocation_counter.hpp"
 #include "hudor_test_support.hpp"
 #include "toy_hand.hpp"
-
-// AddressSanitizer replaces operator new itself; a second replacement mixes the allocators.
-#if !defined(__SANITIZE_ADDRESS__)
-#define HUDOR_COUNT_ALLOCATIONS 1
-#endif
-
-#ifdef HUDOR_COUNT_ALLOCATIONS
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// The replacements pair operator new with malloc and delete with free, as required; GCC's
-// inliner misreads them as mismatched under the sanitizer build.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
-#endif
 
 namespace {
 
@@ -73,23 +47,20 @@ TEST_CASE("distances, gradients and IK rows allocate nothing per query", "[colli
   compute_distance_jacobians(model, data, q);
   rows.rows(q, r, jac);
 
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 10; ++i) {
-    q(0) += 0.01;
-    compute_distances(model, data, q);
-    compute_distance_jacobians(model, data, q);
-    collision_penalty(model, data, q, 0.05, gradient);
-    rows.rows(q, r, jac);
-  }
-  g_counting = false;
-  CHECK(g_allocations == 0);
+  namespace allocations = hudor::test::allocations;
+  CHECK(allocations::during([&] {
+          for (int i = 0; i < 10; ++i) {
+            q(0) += 0.01;
+            compute_distances(model, data, q);
+            compute_distance_jacobians(model, data, q);
+            collision_penalty(model, data, q, 0.05, gradient);
+            rows.rows(q, r, jac);
+          }
+        }) == 0);
   // The counter does see allocations.
-  g_counting = true;
-  std::array<double, 4>* volatile probe = new std::array<double, 4>{};  // volatile: not elided
-  g_counting = false;
+  std::array<double, 4>* volatile probe = nullptr;  // volatile: not elided
+  CHECK(allocations::during([&] { probe = new std::array<double, 4>{}; }) == 1);
   delete probe;
-  CHECK(g_allocations == 1);
   CHECK(model.pairs().size() > 20);  // the loop did run real queries
   CHECK(r(0) > 0);
 #endif

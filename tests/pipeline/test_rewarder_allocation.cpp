@@ -4,39 +4,15 @@
 
 #define EIGEN_RUNTIME_NO_MALLOC
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 #include <opencv2/core.hpp>
 
+#include "allocation_counter.hpp"
 #include "hudor/pipeline/rewarders.hpp"
 
-// AddressSanitizer replaces operator new itself; a second replacement mixes the allocators.
-#if !defined(__SANITIZE_ADDRESS__)
-#define HUDOR_COUNT_ALLOCATIONS 1
-#endif
-
-#ifdef HUDOR_COUNT_ALLOCATIONS
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
-#endif
 
 namespace {
 
@@ -75,16 +51,15 @@ TEST_CASE("EpisodeRewarder scores HuDOR and Point-OT episodes without allocating
       Eigen::VectorXd first, again;
       rewarder.raw_rewards({&no_frames, &robot}, what, first);
       again.resize(frames);
+      const auto score = [&] {
+        Eigen::internal::set_is_malloc_allowed(false);
+        rewarder.raw_rewards({&no_frames, &robot}, what, again);
+        Eigen::internal::set_is_malloc_allowed(true);
+      };
 #ifdef HUDOR_COUNT_ALLOCATIONS
-      g_allocations = 0;
-      g_counting = true;
-#endif
-      Eigen::internal::set_is_malloc_allowed(false);
-      rewarder.raw_rewards({&no_frames, &robot}, what, again);
-      Eigen::internal::set_is_malloc_allowed(true);
-#ifdef HUDOR_COUNT_ALLOCATIONS
-      g_counting = false;
-      CHECK(g_allocations == 0);
+      CHECK(hudor::test::allocations::during(score) == 0);
+#else
+      score();
 #endif
       CHECK(again == first);
       CHECK(first.maxCoeff() <= 0.0);
