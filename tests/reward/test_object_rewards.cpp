@@ -179,6 +179,31 @@ TEST_CASE("use_occluded_estimates scores every point at its tracked position: th
   CHECK((object_motion(occluded, strict) - expected).cwiseAbs().maxCoeff() < 1e-9);
 }
 
+TEST_CASE("frame_motion against a prepared first frame equals object_motion of the tracks from that frame") {
+  // Online use (an observer restarts its record at frame 3): frames 3.. against frame 3.
+  const auto object = random_object(30, 13);
+  PointTracksd tracks = rigid_tracks(object, 9, [](int t) { return 0.03 * t; }, shift_of);
+  for (int n = 0; n < 30; ++n)
+    for (int t = 0; t < 9; ++t) tracks.visible(t, n) = (n + t) % 5 != 0;
+  PointTracksd from3(6, 30);
+  for (int t = 0; t < 6; ++t) {
+    from3.frame(t) = tracks.frame(t + 3);
+    for (int n = 0; n < 30; ++n) from3.visible(t, n) = tracks.visible(t + 3, n);
+  }
+  for (const bool every : {false, true}) {
+    MotionOptions options;
+    options.use_occluded_estimates = every;
+    const auto expected = object_motion(from3, options);
+    hudor::reward::MotionWorkspace<double> workspace(30);
+    hudor::reward::set_first_frame(tracks, 3, options, workspace);
+    for (int t = 3; t < 9; ++t) {
+      Eigen::Vector3d m;
+      REQUIRE(hudor::reward::frame_motion(tracks, t, options, workspace, m).ok());
+      CHECK((m - expected.col(t - 3)).cwiseAbs().maxCoeff() < 1e-9);
+    }
+  }
+}
+
 TEST_CASE("the sparse reward is zero before the last k frames") {
   const auto object = random_object(20, 10);
   const auto human = object_motion(rigid_tracks(object, 10, [](int) { return 0.0; }, shift_of));

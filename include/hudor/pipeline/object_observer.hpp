@@ -95,7 +95,6 @@ class ObjectObserver {
     width_ = first_bgr.cols;
     height_ = first_bgr.rows;
     tracks_ = tracking::PointTracksf(max_frames_, static_cast<int>(queries.cols()));
-    pair_ = tracking::PointTracksf(2, static_cast<int>(queries.cols()));
     workspace_ = reward::MotionWorkspace<float>(static_cast<int>(queries.cols()));
     frames_ = 0;
     what_ = what;
@@ -152,15 +151,12 @@ class ObjectObserver {
     // tracker carries them with the object's fitted motion), as the rewards score them.
     const Eigen::Vector2f mean = tracker_.positions().rowwise().mean();
     centroid_ = Eigen::Vector2f(mean.x() / static_cast<float>(width_), mean.y() / static_cast<float>(height_));
-    // The motion of this frame against the first: object_motion over the pair (frame 0, frame t).
-    pair_.frame(0) = tracks_.frame(0);
-    pair_.visible.row(0) = tracks_.visible.row(0);
-    pair_.frame(1) = tracks_.frame(t);
-    pair_.visible.row(1) = tracks_.visible.row(t);
-    Eigen::Matrix<float, 3, 2> m = Eigen::Matrix<float, 3, 2>::Zero();
-    const reward::MotionResult result = reward::object_motion(pair_, motion_options(), workspace_, m);
+    // The motion of this frame against the first, whose sums are prepared once per record.
+    if (t == 0) reward::set_first_frame(tracks_, 0, motion_options(), workspace_);
+    Eigen::Vector3f m = Eigen::Vector3f::Zero();
+    const reward::MotionResult result = reward::frame_motion(tracks_, t, motion_options(), workspace_, m);
     motion_ok_ = result.ok();
-    if (motion_ok_) motion_ = m.col(1);
+    if (motion_ok_) motion_ = m;
   }
 
   Tracker tracker_;
@@ -169,7 +165,7 @@ class ObjectObserver {
   int frames_ = 0;
   int width_ = 0, height_ = 0;
   std::string what_;
-  tracking::PointTracksf tracks_, pair_;
+  tracking::PointTracksf tracks_;
   reward::MotionWorkspace<float> workspace_;
   Eigen::Vector2d centroid_px_ = Eigen::Vector2d::Zero();
   Eigen::Vector2f centroid_ = Eigen::Vector2f::Zero();

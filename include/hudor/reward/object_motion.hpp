@@ -66,90 +66,105 @@ struct MotionResult {
   [[nodiscard]] bool ok() const { return status == MotionStatus::ok; }
 };
 
-/// Frame 0 of the tracks in the form the per-frame sums want, reused across episodes: a 3 x 2N
-/// row-major matrix whose rows, dotted with a frame's interleaved coordinates (x0, y0, x1, y1, ...),
-/// give the sum of x, the sum of y and the sum of the cross products with frame 0 (relative to an
-/// origin near the object) over the points visible in frame 0 (columns of hidden points are 0).
+/// Frame 0 of the tracks in the form the per-frame sums want, reused across frames and episodes:
+/// a 3 x 2N row-major matrix whose rows, dotted with a frame's interleaved coordinates (x0, y0,
+/// x1, y1, ...), give the sum of x, the sum of y and the sum of the cross products with frame 0
+/// (relative to an origin near the object) over the points scored in frame 0 (columns of the
+/// others are 0), frame 0's visibility and its sums. set_first_frame fills it; frame_motion
+/// then gives any later frame's motion against it (online, one frame at a time).
 template <class Scalar>
 struct MotionWorkspace {
   Eigen::Matrix<Scalar, 3, Eigen::Dynamic, Eigen::RowMajor> weights;
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> first_visible;
+  int points = 0;            ///< N of the prepared frame 0 (0: none prepared)
+  bool every_point = false;  ///< MotionOptions::use_occluded_estimates of the prepared frame 0
+  Scalar origin_x = 0, origin_y = 0;          ///< an origin near the object (a point of frame 0)
+  Scalar count = 0, sum_bx = 0, sum_by = 0;  ///< frame 0's scored points and their sums about the origin
   MotionWorkspace() = default;
   explicit MotionWorkspace(int max_points) { reserve(max_points); }
-  /// Sizes the buffer for max_points points (object_motion then allocates nothing for N = max_points).
+  /// Sizes the buffers for max_points points (nothing allocates afterwards for N = max_points).
   void reserve(int max_points) {
     if (weights.cols() != 2 * static_cast<Eigen::Index>(max_points)) weights.resize(3, 2 * static_cast<Eigen::Index>(max_points));
+    if (first_visible.size() != max_points) first_visible.resize(max_points);
   }
 };
 
-/// Object motion of every frame into motion_out (3 x T, sized by the caller). Allocation-free and
-/// noexcept once the workspace holds N points; tracks must be valid (tracking::validate_tracks).
-/// On failure returns the first frame with too few visible points; columns from that frame on are
-/// unspecified.
-template <class Scalar, class Derived>
-MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const MotionOptions& options,
-                           MotionWorkspace<Scalar>& workspace, const Eigen::MatrixBase<Derived>& motion_out_) noexcept {
-  auto& motion_out = const_cast<Eigen::MatrixBase<Derived>&>(motion_out_);
-  const int frames = tracks.num_frames(), points = tracks.num_points();
-  eigen_assert(motion_out.rows() == 3 && motion_out.cols() == frames);
-  const int min_visible = std::max(1, options.min_visible_points);
+/// Prepares workspace with frame `frame` of tracks as the motion's frame 0 (the first frame, or
+/// the frame an online record restarts from). Allocation-free once the workspace holds N points.
+template <class Scalar>
+void set_first_frame(const tracking::PointTracks<Scalar>& tracks, int frame, const MotionOptions& options,
+                     MotionWorkspace<Scalar>& workspace) noexcept {
+  const int points = tracks.num_points();
   workspace.reserve(points);
-  const Scalar* positions = tracks.positions.data();
-  const bool* first_visible = tracks.visible.data();
-  const bool every_point = options.use_occluded_estimates;
-
+  workspace.points = points;
+  workspace.every_point = options.use_occluded_estimates;
+  const Scalar* positions = tracks.positions.data() + 2 * static_cast<Eigen::Index>(frame) * points;
+  const bool* visible = tracks.visible.data() + static_cast<Eigen::Index>(frame) * points;
   // An origin near the object keeps the cross products free of cancellation.
   Scalar ox = 0, oy = 0;
   for (int n = 0; n < points; ++n) {
-    if (every_point || first_visible[n]) {
+    if (workspace.every_point || visible[n]) {
       ox = positions[2 * n];
       oy = positions[2 * n + 1];
       break;
     }
   }
-  // Frame-0 sums over its visible points: the set every frame starts from.
   auto& weights = workspace.weights;
-  Scalar count0 = 0, bx0 = 0, by0 = 0;
+  Scalar count = 0, sum_bx = 0, sum_by = 0;
   for (int n = 0; n < points; ++n) {
-    const Scalar v = every_point ? Scalar(1) : static_cast<Scalar>(first_visible[n]);
+    const bool scored = workspace.every_point || visible[n];
+    const Scalar v = scored ? Scalar(1) : Scalar(0);
     const Scalar bx = positions[2 * n] - ox, by = positions[2 * n + 1] - oy;
+    workspace.first_visible[n] = scored;
     weights(0, 2 * n) = v;
     weights(0, 2 * n + 1) = 0;
     weights(1, 2 * n) = 0;
     weights(1, 2 * n + 1) = v;
     weights(2, 2 * n) = v * by;  // (x, y) x (bx, by) = x by - y bx
     weights(2, 2 * n + 1) = -v * bx;
-    count0 += v;
-    bx0 += v * bx;
-    by0 += v * by;
+    count += v;
+    sum_bx += v * bx;
+    sum_by += v * by;
   }
-  Scalar sx = 1, sy = 1, srot = 1;
-  if (options.normalisation) {
-    sx = static_cast<Scalar>(1.0 / options.normalisation->width_px);
-    sy = static_cast<Scalar>(1.0 / options.normalisation->height_px);
-    srot = static_cast<Scalar>(1.0 / (options.normalisation->width_px * options.normalisation->height_px *
-                                      options.normalisation->rotation_divisor));
-  }
+  workspace.origin_x = ox;
+  workspace.origin_y = oy;
+  workspace.count = count;
+  workspace.sum_bx = sum_bx;
+  workspace.sum_by = sum_by;
+}
 
-  const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> frames_xy(
-      positions, 2 * static_cast<Eigen::Index>(points), frames);
-  for (int t = 0; t < frames; ++t) {
-    // Sums over the points visible in frame 0 as three vectorised dot products, then the few
-    // points visible in frame 0 but hidden in frame t taken out again.
-    const auto xy = frames_xy.col(t);
-    Scalar ax = weights.row(0).dot(xy), ay = weights.row(1).dot(xy), cross = weights.row(2).dot(xy);
-    Scalar count = count0, bx = bx0, by = by0;
-    const bool* visible = first_visible + static_cast<Eigen::Index>(t) * points;
+/// The motion of frame `frame` of tracks against the workspace's frame 0 (set_first_frame, same
+/// N) into motion_out (a 3-vector). Allocation-free and noexcept; the status says when too few
+/// points are scored in both frames (motion_out is then unspecified).
+template <class Scalar, class Derived>
+MotionResult frame_motion(const tracking::PointTracks<Scalar>& tracks, int frame, const MotionOptions& options,
+                          const MotionWorkspace<Scalar>& workspace, const Eigen::MatrixBase<Derived>& motion_out_) noexcept {
+  auto& motion_out = const_cast<Eigen::MatrixBase<Derived>&>(motion_out_);
+  const int points = workspace.points;
+  eigen_assert(points == tracks.num_points() && motion_out.size() == 3);
+  const auto& weights = workspace.weights;
+  const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> xy(tracks.positions.data() + 2 * static_cast<Eigen::Index>(frame) * points,
+                                                                       2 * static_cast<Eigen::Index>(points));
+  const Scalar ox = workspace.origin_x, oy = workspace.origin_y;
+  // Sums over the points scored in frame 0 as three vectorised dot products, then the few points
+  // scored in frame 0 but hidden in this frame taken out again.
+  Scalar ax = weights.row(0).head(xy.size()).dot(xy), ay = weights.row(1).head(xy.size()).dot(xy),
+         cross = weights.row(2).head(xy.size()).dot(xy);
+  Scalar count = workspace.count, bx = workspace.sum_bx, by = workspace.sum_by;
+  if (!workspace.every_point) {
+    const bool* first_visible = workspace.first_visible.data();
+    const bool* visible = tracks.visible.data() + static_cast<Eigen::Index>(frame) * points;
     const auto take_out = [&](int n) {
       const Scalar x = xy(2 * n), y = xy(2 * n + 1);
       ax -= x;
       ay -= y;
       cross -= x * weights(2, 2 * n) + y * weights(2, 2 * n + 1);
-      bx -= positions[2 * n] - ox;
-      by -= positions[2 * n + 1] - oy;
+      bx += weights(2, 2 * n + 1);  // frame 0's bx = -weights(2, 2n + 1)
+      by -= weights(2, 2 * n);      // frame 0's by = weights(2, 2n)
       count -= 1;
     };
     // Eight visibility bytes at a time: most words have every point of frame 0 still visible.
-    int n = every_point ? points : 0;
+    int n = 0;
     if constexpr (std::endian::native == std::endian::little) {
       constexpr std::uint64_t ones = 0x0101010101010101ull;
       for (; n + 8 <= points; n += 8) {
@@ -162,19 +177,44 @@ MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const Mo
     }
     for (; n < points; ++n)
       if (first_visible[n] && !visible[n]) take_out(n);
-    const int visible_points = static_cast<int>(count);
-    if (visible_points < min_visible) return {MotionStatus::too_few_visible_points, t, visible_points};
-    const Scalar inv = Scalar(1) / count;
-    // Centroids relative to the origin: c_t - o and c_0 - o.
-    const Scalar cx = ax * inv - ox, cy = ay * inv - oy;
-    bx *= inv;
-    by *= inv;
-    // sum (a - c_a) x (b - c_b) = sum (a - o) x b' - K (c_a - o) x c_b', with b' = b - o;
-    // sum (a - o) x b' = sum a x b' - o x sum b'.
-    const Scalar shifted_cross = cross - count * (ox * by - oy * bx);
-    motion_out(0, t) = (cx - bx) * sx;
-    motion_out(1, t) = (cy - by) * sy;
-    motion_out(2, t) = (shifted_cross * inv - (cx * by - cy * bx)) * srot;
+  }
+  const int visible_points = static_cast<int>(count);
+  if (visible_points < std::max(1, options.min_visible_points)) return {MotionStatus::too_few_visible_points, frame, visible_points};
+  Scalar sx = 1, sy = 1, srot = 1;
+  if (options.normalisation) {
+    sx = static_cast<Scalar>(1.0 / options.normalisation->width_px);
+    sy = static_cast<Scalar>(1.0 / options.normalisation->height_px);
+    srot = static_cast<Scalar>(1.0 / (options.normalisation->width_px * options.normalisation->height_px *
+                                      options.normalisation->rotation_divisor));
+  }
+  const Scalar inv = Scalar(1) / count;
+  // Centroids relative to the origin: c_t - o and c_0 - o.
+  const Scalar cx = ax * inv - ox, cy = ay * inv - oy;
+  bx *= inv;
+  by *= inv;
+  // sum (a - c_a) x (b - c_b) = sum (a - o) x b' - K (c_a - o) x c_b', with b' = b - o;
+  // sum (a - o) x b' = sum a x b' - o x sum b'.
+  const Scalar shifted_cross = cross - count * (ox * by - oy * bx);
+  motion_out(0) = (cx - bx) * sx;
+  motion_out(1) = (cy - by) * sy;
+  motion_out(2) = (shifted_cross * inv - (cx * by - cy * bx)) * srot;
+  return {MotionStatus::ok, -1, visible_points};
+}
+
+/// Object motion of every frame into motion_out (3 x T, sized by the caller). Allocation-free and
+/// noexcept once the workspace holds N points; tracks must be valid (tracking::validate_tracks).
+/// On failure returns the first frame with too few visible points; columns from that frame on are
+/// unspecified.
+template <class Scalar, class Derived>
+MotionResult object_motion(const tracking::PointTracks<Scalar>& tracks, const MotionOptions& options,
+                           MotionWorkspace<Scalar>& workspace, const Eigen::MatrixBase<Derived>& motion_out_) noexcept {
+  auto& motion_out = const_cast<Eigen::MatrixBase<Derived>&>(motion_out_);
+  const int frames = tracks.num_frames();
+  eigen_assert(motion_out.rows() == 3 && motion_out.cols() == frames);
+  set_first_frame(tracks, 0, options, workspace);
+  for (int t = 0; t < frames; ++t) {
+    const MotionResult result = frame_motion(tracks, t, options, workspace, motion_out.col(t));
+    if (!result.ok()) return result;
   }
   return {};
 }
