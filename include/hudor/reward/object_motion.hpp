@@ -80,6 +80,7 @@ struct MotionWorkspace {
   bool every_point = false;  ///< MotionOptions::use_occluded_estimates of the prepared frame 0
   Scalar origin_x = 0, origin_y = 0;          ///< an origin near the object (a point of frame 0)
   Scalar count = 0, sum_bx = 0, sum_by = 0;  ///< frame 0's scored points and their sums about the origin
+  Scalar scale_x = 1, scale_y = 1, scale_rotation = 1;  ///< MotionOptions::normalisation's factors
   MotionWorkspace() = default;
   explicit MotionWorkspace(int max_points) { reserve(max_points); }
   /// Sizes the buffers for max_points points (nothing allocates afterwards for N = max_points).
@@ -128,13 +129,20 @@ void set_first_frame(const tracking::PointTracks<Scalar>& tracks, int frame, con
   }
   workspace.origin_x = ox;
   workspace.origin_y = oy;
+  workspace.scale_x = workspace.scale_y = workspace.scale_rotation = 1;
+  if (options.normalisation) {
+    workspace.scale_x = static_cast<Scalar>(1.0 / options.normalisation->width_px);
+    workspace.scale_y = static_cast<Scalar>(1.0 / options.normalisation->height_px);
+    workspace.scale_rotation = static_cast<Scalar>(
+        1.0 / (options.normalisation->width_px * options.normalisation->height_px * options.normalisation->rotation_divisor));
+  }
   workspace.count = count;
   workspace.sum_bx = sum_bx;
   workspace.sum_by = sum_by;
 }
 
 /// The motion of frame `frame` of tracks against the workspace's frame 0 (set_first_frame, same
-/// N) into motion_out (a 3-vector). Allocation-free and noexcept; the status says when too few
+/// N and options; the normalisation is the one set_first_frame saw) into motion_out (a 3-vector). Allocation-free and noexcept; the status says when too few
 /// points are scored in both frames (motion_out is then unspecified).
 template <class Scalar, class Derived>
 MotionResult frame_motion(const tracking::PointTracks<Scalar>& tracks, int frame, const MotionOptions& options,
@@ -148,8 +156,8 @@ MotionResult frame_motion(const tracking::PointTracks<Scalar>& tracks, int frame
   const Scalar ox = workspace.origin_x, oy = workspace.origin_y;
   // Sums over the points scored in frame 0 as three vectorised dot products, then the few points
   // scored in frame 0 but hidden in this frame taken out again.
-  Scalar ax = weights.row(0).head(xy.size()).dot(xy), ay = weights.row(1).head(xy.size()).dot(xy),
-         cross = weights.row(2).head(xy.size()).dot(xy);
+  eigen_assert(weights.cols() == xy.size());
+  Scalar ax = weights.row(0).dot(xy), ay = weights.row(1).dot(xy), cross = weights.row(2).dot(xy);
   Scalar count = workspace.count, bx = workspace.sum_bx, by = workspace.sum_by;
   if (!workspace.every_point) {
     const bool* first_visible = workspace.first_visible.data();
@@ -180,13 +188,7 @@ MotionResult frame_motion(const tracking::PointTracks<Scalar>& tracks, int frame
   }
   const int visible_points = static_cast<int>(count);
   if (visible_points < std::max(1, options.min_visible_points)) return {MotionStatus::too_few_visible_points, frame, visible_points};
-  Scalar sx = 1, sy = 1, srot = 1;
-  if (options.normalisation) {
-    sx = static_cast<Scalar>(1.0 / options.normalisation->width_px);
-    sy = static_cast<Scalar>(1.0 / options.normalisation->height_px);
-    srot = static_cast<Scalar>(1.0 / (options.normalisation->width_px * options.normalisation->height_px *
-                                      options.normalisation->rotation_divisor));
-  }
+  const Scalar sx = workspace.scale_x, sy = workspace.scale_y, srot = workspace.scale_rotation;
   const Scalar inv = Scalar(1) / count;
   // Centroids relative to the origin: c_t - o and c_0 - o.
   const Scalar cx = ax * inv - ox, cy = ay * inv - oy;
