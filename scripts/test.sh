@@ -12,7 +12,9 @@ for arg in "$@"; do
   case "$arg" in
     --sanitize)
       export HUDOR_BUILD_DIR="${HUDOR_BUILD_DIR:-$here/../build-sanitize}"
-      cmake_args+=(-DHUDOR_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHUDOR_BUILD_BENCH=OFF) ;;
+      cmake_args+=(-DHUDOR_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHUDOR_BUILD_BENCH=OFF)
+      # OSMesa's own small per-context leak is not ours (tests/lsan.supp says why).
+      export LSAN_OPTIONS="suppressions=$here/../tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}" ;;
     *) ctest_args+=("$arg") ;;
   esac
 done

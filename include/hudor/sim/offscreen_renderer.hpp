@@ -33,15 +33,20 @@ class OffscreenRenderer {
     const int buffer_w = model->vis.global.offwidth;
     const int buffer_h = model->vis.global.offheight;
     gl_buffer_.resize(static_cast<std::size_t>(buffer_w) * buffer_h * 4);
-    make_current(buffer_w, buffer_h);
     mjv_defaultScene(&scene_);
     mjv_defaultOption(&option_);
     mjv_defaultCamera(&camera_);
     mjr_defaultContext(&context_);
-    mjv_makeScene(model, &scene_, 2000);
-    mjr_makeContext(model, &context_, mjFONTSCALE_100);
-    mjr_setBuffer(mjFB_OFFSCREEN, &context_);
-    if (context_.currentBuffer != mjFB_OFFSCREEN) throw SimError("OffscreenRenderer: no offscreen framebuffer");
+    try {
+      make_current(buffer_w, buffer_h);
+      mjv_makeScene(model, &scene_, 2000);
+      mjr_makeContext(model, &context_, mjFONTSCALE_100);
+      mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+      if (context_.currentBuffer != mjFB_OFFSCREEN) throw SimError("OffscreenRenderer: no offscreen framebuffer");
+    } catch (...) {
+      release();
+      throw;
+    }
     scene_.flags[mjRND_SHADOW] = 0;
     scene_.flags[mjRND_REFLECTION] = 0;
     scene_.flags[mjRND_SKYBOX] = 0;
@@ -49,11 +54,7 @@ class OffscreenRenderer {
   }
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
-  ~OffscreenRenderer() {
-    mjr_freeContext(&context_);
-    mjv_freeScene(&scene_);
-    OSMesaDestroyContext(gl_context_);
-  }
+  ~OffscreenRenderer() { release(); }
 
   /// Renders the model's fixed camera `camera_id` in state `data` into image (resized if needed).
   void render(mjData* data, int camera_id, env::RgbImage& image) {
@@ -77,6 +78,18 @@ class OffscreenRenderer {
   [[nodiscard]] mjvOption& option() { return option_; }
 
  private:
+  // The GL objects are freed in their own context (another renderer may have been made current
+  // since), then the context is unbound before it is destroyed: OSMesa keeps the framebuffer of
+  // a context destroyed while current (LeakSanitizer saw it).
+  void release() noexcept {
+    const bool current = OSMesaMakeCurrent(gl_context_, gl_buffer_.data(), GL_UNSIGNED_BYTE, model_->vis.global.offwidth,
+                                           model_->vis.global.offheight);
+    if (current) mjr_freeContext(&context_);
+    mjv_freeScene(&scene_);
+    OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    OSMesaDestroyContext(gl_context_);
+  }
+
   void make_current(int buffer_w, int buffer_h) {
     if (!OSMesaMakeCurrent(gl_context_, gl_buffer_.data(), GL_UNSIGNED_BYTE, buffer_w, buffer_h))
       throw SimError("OffscreenRenderer: OSMesaMakeCurrent failed");
