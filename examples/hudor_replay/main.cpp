@@ -108,8 +108,8 @@ int main(int argc, char** argv) {
       std::cout << task_name << ": replay " << (outcome.result.success ? "succeeded" : "failed") << ", measure "
                 << outcome.result.measure << " " << description.success_unit << " (threshold " << description.success_threshold
                 << "); " << trajectory.size() << " frames, " << ik_failures << " IK failures (" << not_converged << " not converged, "
-                << over_velocity << " over a velocity limit), the hand's links at least " << 1000.0 * clearance_m
-                << " mm above the table, " << outcome.approach_steps
+                << over_velocity << " over a velocity limit), the hand's lowest link (fingertips exempt) at " << 1000.0 * clearance_m
+                << " mm from the table top (negative: under it), " << outcome.approach_steps
                 << " approach steps (the object moved " << 100.0 * sim::object_moved_m(outcome.trace, outcome.approach_steps)
                 << " cm during them), " << outcome.refusals.size() << " refused commands\n";
     }
