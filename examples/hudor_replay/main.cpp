@@ -1,7 +1,11 @@
 // hudor-replay --demo DIR [--task NAME] [--seed S] [--json] [--tasks DIR] [--robot URDF]
 // Retargets a demonstration (docs/demonstration_format.md) to the JACO + Allegro at the task's
 // control rate and replays it open loop in the task's MuJoCo scene through the safety layer;
-// prints the task's success measure (with --json one object, see replay_pipeline.hpp).
+// prints the task's success measure. With --json, one object: task, method ("replay"), success,
+// measure (the task's unit), frames (replayed control steps), ik_failures (frames whose IK did not
+// converge or whose first solution broke a velocity limit), min_link_table_clearance_m (the lowest
+// hand link but the fingertips' bodies over the table top in the retargeted configurations,
+// negative under it) and refused_commands (each also printed on stderr).
 
 #include <cstdint>
 #include <cstdlib>
