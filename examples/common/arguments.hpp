@@ -78,16 +78,24 @@ class Arguments {
   }
   /// A finite number > 0.
   [[nodiscard]] double positive(const std::string& flag, double fallback) const {
+    return number(flag, fallback, false, "a positive number");
+  }
+  /// A finite number >= 0.
+  [[nodiscard]] double non_negative(const std::string& flag, double fallback) const {
+    return number(flag, fallback, true, "a non-negative number");
+  }
+
+ private:
+  [[nodiscard]] double number(const std::string& flag, double fallback, bool zero_allowed, const std::string& what) const {
     const auto v = get(flag);
     if (!v) return fallback;
     char* end = nullptr;
     const double value = std::strtod(v->c_str(), &end);
-    if (v->empty() || end != v->c_str() + v->size() || !std::isfinite(value) || !(value > 0))
-      throw ArgumentError(flag + " '" + *v + "' is not a positive number");
+    if (v->empty() || end != v->c_str() + v->size() || !std::isfinite(value) || !(value > 0 || (zero_allowed && value == 0)))
+      throw ArgumentError(flag + " '" + *v + "' is not " + what);
     return value;
   }
 
- private:
   std::map<std::string, std::string> values_;
   std::set<std::string> switches_;
 };

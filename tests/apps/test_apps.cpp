@@ -125,10 +125,11 @@ TEST_CASE("hudor-replay with a malformed seed exits non-zero naming the value") 
   fs::remove_all(scratch);
 }
 
-TEST_CASE("hudor-make-demo refuses a negative seed, a repeated option and a missing --out with one line each") {
+TEST_CASE("hudor-make-demo refuses a negative seed or depth bias, a repeated option and a missing --out with one line each") {
   const fs::path scratch = scratch_dir("make_demo_args");
   for (const std::string& args : {std::string(" --task paper_sliding --out x --seed -1"), std::string(" --task paper_sliding --task card_sliding --out x"),
-                                  std::string(" --task paper_sliding")}) {
+                                  std::string(" --task paper_sliding"), std::string(" --task paper_sliding --out x --depth-bias-mm -2"),
+                                  std::string(" --task paper_sliding --out x --depth-bias-mm nan")}) {
     const Run r = run(quoted(HUDOR_MAKE_DEMO_EXE) + args, scratch);
     INFO(args << " -> " << r.err);
     CHECK(r.exit_code == 2);

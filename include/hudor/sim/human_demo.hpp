@@ -191,17 +191,24 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
 /// under out_dir/scene), runs the scripted demonstration and writes it to out_dir.
 template <RobotModel Robot>
 HumanDemoRun make_human_demonstration(const TaskDescription& description, const std::filesystem::path& robot_urdf,
-                                      const std::filesystem::path& out_dir, std::uint64_t seed) {
+                                      const std::filesystem::path& out_dir, const HumanDemoOptions& demo_options) {
   const std::unique_ptr<SimTask> task = make_task(description);
   MujocoEnvOptions options;
   options.scene.robot_urdf = robot_urdf;
   options.scene.work_dir = out_dir / "scene";
-  HumanDemoOptions demo_options;
-  demo_options.seed = seed;
   MujocoEnvironment<Robot> env(options, task->scene_content(demo_options.hand));
   HumanDemoRun run = run_human_demonstration(env, *task, demo_options);
   write_human_demonstration(out_dir, run);
   return run;
+}
+
+/// As above with the default hand and headset, the errors drawn from seed.
+template <RobotModel Robot>
+HumanDemoRun make_human_demonstration(const TaskDescription& description, const std::filesystem::path& robot_urdf,
+                                      const std::filesystem::path& out_dir, std::uint64_t seed) {
+  HumanDemoOptions demo_options;
+  demo_options.seed = seed;
+  return make_human_demonstration<Robot>(description, robot_urdf, out_dir, demo_options);
 }
 
 }  // namespace hudor::sim
