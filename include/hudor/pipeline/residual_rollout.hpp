@@ -100,7 +100,7 @@ template <RobotModel Robot>
 /// Runs one episode (see the file comment) with ik, any solver with solve(targets, seed, bounds)
 /// -> IkResult (retarget::DampedLeastSquaresIk, collision::TableClearanceIk, ...), warm-started
 /// from the previous step inside the joint limits and the velocity box; the first configuration
-/// is its solution from a plain IK's (with restarts) from home. policy may be null only in
+/// is its solution seeded by retarget::cold_start from home. policy may be null only in
 /// ResidualMode::replay.
 /// after_command(env) is called after the reset and after every command (e.g. to record the
 /// task's success state). Throws PipelineError if the object is not found in frame 0.
@@ -148,14 +148,11 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   // The object is found with the robot at home (nothing in front of it) and followed through the
   // approach; the record restarts once the hand is at a_r,0.
   timed(out.times.tracking_s, [&] { observer.begin(grab(), what); });
-  // The first configuration from home, with reproducible restarts if home does not converge.
-  retarget::DampedLeastSquaresOptions<Robot> first_options;
-  first_options.restarts.max_restarts = 50;
-  const retarget::DampedLeastSquaresIk<Robot> first_ik(first_options);
+  // The first configuration from home (a cold start with reproducible restarts), refined by ik.
   Configuration<Robot> q0;
   timed(out.times.ik_s, [&] {
     const TipPositions<Robot> first_targets = offset_tips(plan.targets.front());
-    const auto first = ik.solve(first_targets, first_ik.solve(first_targets, plan.q_home).q, limits);
+    const auto first = ik.solve(first_targets, retarget::cold_start<Robot>(first_targets, plan.q_home), limits);
     q0 = first.q;
     out.min_clearance_m = std::min(out.min_clearance_m, static_cast<double>(first.clearance_m));
   });

@@ -341,4 +341,14 @@ class DampedLeastSquaresIk {
   Config step_weights_;
 };
 
+/// The cold first step of a trajectory: fingertip targets solved from seed (a rest or home pose,
+/// far from them) by the default DLS with max_restarts reproducible random restarts if seed does
+/// not converge. A collision-aware solver then refines it, warm-started from here.
+template <RobotModel Robot>
+[[nodiscard]] Configuration<Robot> cold_start(const TipPositions<Robot>& targets, const Configuration<Robot>& seed, int max_restarts = 50) {
+  DampedLeastSquaresOptions<Robot> options;
+  options.restarts.max_restarts = max_restarts;
+  return DampedLeastSquaresIk<Robot>(options).solve(targets, seed).q;
+}
+
 }  // namespace hudor::retarget

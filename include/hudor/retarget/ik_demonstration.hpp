@@ -71,10 +71,8 @@ RetargetedDemonstration<Robot> retarget_demonstration(const Demonstration& demo,
   trajectory.targets.resize(out.aligned.time_s.size());
   for (std::size_t k = 0; k < trajectory.targets.size(); ++k)
     trajectory.targets[k] = out.aligned.fingertip_m.col(static_cast<Eigen::Index>(k)).reshaped(3, k_num_fingertips);
-  DampedLeastSquaresOptions<Robot> cold;
-  cold.restarts.max_restarts = options.first_step_restarts;
-  const DampedLeastSquaresIk<Robot> first_solver(cold);
-  const Configuration<Robot> start = first_solver.solve(trajectory.targets.front(), cold.rest).q;
+  const Configuration<Robot> start =
+      cold_start<Robot>(trajectory.targets.front(), DampedLeastSquaresOptions<Robot>().rest, options.first_step_restarts);
   out.frames = retarget_trajectory(solver, trajectory, start, options.trajectory);
   return out;
 }

@@ -109,10 +109,7 @@ template <RobotModel Robot, class Solver>
   }
   // The first step from q_start, with reproducible random restarts if q_start does not converge
   // (as retarget_demonstration's cold first step); every later step warm-started from the one before.
-  retarget::DampedLeastSquaresOptions<Robot> first;
-  first.restarts.max_restarts = first_step_restarts;
-  const Configuration<Robot> start =
-      retarget::DampedLeastSquaresIk<Robot>(first).solve(trajectory.targets.front(), q_start).q;
+  const Configuration<Robot> start = retarget::cold_start<Robot>(trajectory.targets.front(), q_start, first_step_restarts);
   retarget::RetargetOptions options;
   options.enforce_velocity_limits = enforce_velocity_limits;
   out.frames = retarget::retarget_trajectory(solver, trajectory, start, options);
