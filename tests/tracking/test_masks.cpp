@@ -71,6 +71,21 @@ TEST_CASE("HSV segmentation with nothing in range is an error naming the range",
   CHECK_THROWS_WITH(HsvSegmenter(k_orange).segment(grey), Catch::Contains("no pixel") && Catch::Contains("H 5-20"));
 }
 
+TEST_CASE("a mask's centroid is its pixels' mean, none when it is empty", "[tracking][mask]") {
+  cv::Mat mask = cv::Mat::zeros(60, 80, CV_8UC1);
+  CHECK(mask_centroid(mask).pixels == 0);
+  CHECK_FALSE(mask_centroid(mask).centroid_px.has_value());
+  // Columns 10..29 and rows 5..14: the centre of pixel (x, y) is at (x, y).
+  mask(cv::Rect(10, 5, 20, 10)).setTo(255);
+  // And one more pixel at (70, 50): the mean moves by (70 - 19.5) / 201 and (50 - 9.5) / 201.
+  mask.at<std::uint8_t>(50, 70) = 255;
+  const MaskCentroid c = mask_centroid(mask);
+  CHECK(c.pixels == 201);
+  REQUIRE(c.centroid_px.has_value());
+  CHECK(c.centroid_px->x() == Approx((200 * 19.5 + 70) / 201));
+  CHECK(c.centroid_px->y() == Approx((200 * 9.5 + 50) / 201));
+}
+
 TEST_CASE("mask PNG is read as a binary mask and bad files are named", "[tracking][mask]") {
   const auto dir = std::filesystem::temp_directory_path() / "hudor_test_tracking_masks";
   std::filesystem::create_directories(dir);

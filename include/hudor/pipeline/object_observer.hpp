@@ -52,9 +52,9 @@ struct ObjectObserverOptions {
 
 /// The mask's centroid (px).
 [[nodiscard]] inline Eigen::Vector2d mask_centroid_px(const cv::Mat& mask) {
-  const cv::Moments m = cv::moments(mask, true);
-  if (m.m00 <= 0) throw PipelineError("mask_centroid_px: empty mask");
-  return {m.m10 / m.m00, m.m01 / m.m00};
+  const tracking::MaskCentroid c = tracking::mask_centroid(mask);
+  if (!c.centroid_px) throw PipelineError("mask_centroid_px: empty mask");
+  return *c.centroid_px;
 }
 
 /// The world point (m) where the camera ray through pixel px meets the horizontal plane z = plane_z_m

@@ -12,11 +12,13 @@
 #include <charconv>
 #include <concepts>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -118,6 +120,20 @@ inline cv::Mat hsv_in_range(const cv::Mat& bgr_frame, const HsvRange& range) {
     mask |= upper_part;
   }
   return mask;
+}
+
+/// The centroid (px) of a binary mask's non-zero pixels, and how many there are; no centroid when
+/// the mask is empty.
+struct MaskCentroid {
+  int pixels = 0;
+  std::optional<Eigen::Vector2d> centroid_px;
+};
+[[nodiscard]] inline MaskCentroid mask_centroid(const cv::Mat& mask) {
+  const cv::Moments m = cv::moments(mask, true);
+  MaskCentroid c;
+  c.pixels = static_cast<int>(m.m00);
+  if (m.m00 > 0) c.centroid_px = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
+  return c;
 }
 
 /// The largest 8-connected component of a binary mask (CV_8UC1, 255 on it); all zeros when the

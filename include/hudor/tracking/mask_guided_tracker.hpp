@@ -74,6 +74,7 @@ class MaskGuidedTracker {
     if (options_.restart_grid < 2) bad("restart_grid", options_.restart_grid);
     if (options_.edge_margin_px < 0) bad("edge_margin_px", options_.edge_margin_px);
     if (!(options_.ransac_threshold_px > 0)) bad("ransac_threshold_px", options_.ransac_threshold_px);
+    disc_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * options_.edge_margin_px + 1, 2 * options_.edge_margin_px + 1));
   }
 
   void initialize(const cv::Mat& first_frame, const Eigen::Ref<const Eigen::Matrix2Xf>& queries_px) {
@@ -92,8 +93,7 @@ class MaskGuidedTracker {
     inner_.update(frame);
     mask_ = hsv_in_range(frame, options_.mask_hsv);
     const int mask_pixels = cv::countNonZero(mask_);
-    const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * options_.edge_margin_px + 1, 2 * options_.edge_margin_px + 1));
-    cv::morphologyEx(mask_, closed_, cv::MORPH_CLOSE, disc);
+    cv::morphologyEx(mask_, closed_, cv::MORPH_CLOSE, disc_);
     // The inner points it follows on the object's colour: a point the hand carried off onto
     // itself is not the object's.
     const Visibility& inner_visible = inner_.visible();
@@ -130,7 +130,7 @@ class MaskGuidedTracker {
     if (mask_pixels < options_.min_mask_pixels) return;
     // The restart's points: on the visible mask with its texture's holes closed, at least
     // edge_margin_px inside it.
-    cv::erode(closed_, interior_, disc);
+    cv::erode(closed_, interior_, disc_);
     const Eigen::Matrix2Xf queries = lattice_points_on_mask(interior_, options_.restart_grid);
     if (queries.cols() < options_.min_points) return;
     inner_.initialize(frame, queries);
@@ -148,10 +148,8 @@ class MaskGuidedTracker {
   [[nodiscard]] const Inner& inner() const { return inner_; }
 
  private:
-  static Eigen::Vector2f centroid(const cv::Mat& mask) {
-    const cv::Moments m = cv::moments(mask, true);
-    return {static_cast<float>(m.m10 / m.m00), static_cast<float>(m.m01 / m.m00)};
-  }
+  // Only called on a mask of at least min_mask_pixels (>= 1) pixels.
+  static Eigen::Vector2f centroid(const cv::Mat& mask) { return mask_centroid(mask).centroid_px.value().cast<float>(); }
 
   void remember_mask(int pixels) {
     mask_known_ = pixels >= options_.min_mask_pixels;
@@ -213,6 +211,7 @@ class MaskGuidedTracker {
   Eigen::Matrix2Xf positions_, start_positions_, inner_start_;
   Visibility visible_;
   bool on_queries_ = true;  // the inner tracker still runs on the query points themselves
+  cv::Mat disc_;  // the structuring element of the edge margin
   cv::Mat mask_, closed_, interior_;
   Visibility on_object_;
   int last_mask_pixels_ = 0;

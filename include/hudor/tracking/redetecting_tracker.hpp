@@ -132,9 +132,9 @@ class RedetectingObjectTracker {
   [[nodiscard]] Found mask_of(const cv::Mat& frame) const {
     Found f;
     f.mask = largest_component(hsv_in_range(frame, options_.prompt));
-    const cv::Moments m = cv::moments(f.mask, true);
-    f.area = static_cast<int>(m.m00);
-    if (m.m00 > 0) f.centroid = Eigen::Vector2f(static_cast<float>(m.m10 / m.m00), static_cast<float>(m.m01 / m.m00));
+    const MaskCentroid c = mask_centroid(f.mask);
+    f.area = c.pixels;
+    if (c.centroid_px) f.centroid = c.centroid_px->cast<float>();
     return f;
   }
 
