@@ -25,13 +25,17 @@ struct RunConfig {
   /// at 1 the music box run learned (17/20 successes in episodes 141-160) and collapsed (0/20 in
   /// 181-200); at 4 it held 14/20 (docs/results.md).
   int updates_per_step = 4;
+  /// ResidualPolicyConfig::terminal_episode_end: "terminal" or "bootstrap" (the reference's) at an
+  /// episode's end.
+  bool terminal_episode_end = false;
   bool spatial_offset = true; ///< targets shifted by the detected object's offset from the demonstration's
   bool fixed_start = false;   ///< train from the demonstration's own object start only
   int grid_size = 50;
 
   [[nodiscard]] nlohmann::json to_json() const {
     return {{"format", "hudor-run"}, {"version", 1}, {"task", task}, {"reward", pipeline::reward_name(reward)}, {"seed", seed},
-            {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
+            {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step},
+            {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
             {"grid_size", grid_size}};
   }
   void write(const std::filesystem::path& path) const {
@@ -52,6 +56,10 @@ struct RunConfig {
       c.seed = j.at("seed").get<std::uint64_t>();
       c.explore_episodes = j.at("explore_episodes").get<int>();
       c.updates_per_step = j.value("updates_per_step", 1);  // absent in runs from before the setting: 1
+      const std::string end = j.value("episode_end", std::string("bootstrap"));  // absent in earlier runs: bootstrap
+      if (end != "terminal" && end != "bootstrap")
+        throw pipeline::PipelineError(path.string() + ": field 'episode_end' is '" + end + "', not terminal or bootstrap");
+      c.terminal_episode_end = end == "terminal";
       c.spatial_offset = j.at("spatial_offset").get<bool>();
       c.fixed_start = j.at("fixed_start").get<bool>();
       c.grid_size = j.at("grid_size").get<int>();
@@ -79,6 +87,7 @@ struct RunConfig {
   c.ou_start = policy::OuStart::stationary;  // each exploring episode holds an offset (policy/exploration.hpp)
   c.learner.seed = run.seed + 1;
   c.learner.updates_per_step = run.updates_per_step;
+  c.terminal_episode_end = run.terminal_episode_end;
   const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * actions_per_episode;
   c.learner.num_expl_steps = explore;
   c.learner.num_seed_steps = explore;

@@ -1,5 +1,5 @@
 // hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--episodes N]
-//             [--explore-episodes E] [--updates-per-step K] [--seed S] [--resume] [--no-offset] [--fixed-start]
+//             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--seed S] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--quiet]
 // Online residual RL in the task's MuJoCo scene from one (simulated) human demonstration: each
 // episode replays the retargeted fingertip trajectory plus the policy's residual, tracks the
@@ -41,7 +41,7 @@ namespace pl = hudor::pipeline;
 namespace sim = hudor::sim;
 
 constexpr const char* k_usage =
-    "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--seed S]"
+    "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--seed S]"
     " [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
 
 /// Rows "episode,frame,x_px,y_px,true_x_px,true_y_px" (episode 0: the human; the true position: the
@@ -130,7 +130,8 @@ void write_plots(const fs::path& out, const std::string& title, const std::strin
 
 int run(int argc, char** argv) {
   const hudor::apps::Arguments args(argc, argv,
-                                    {"--demo", "--out", "--reward", "--episodes", "--explore-episodes", "--updates-per-step", "--seed", "--grid", "--tasks", "--robot"},
+                                    {"--demo", "--out", "--reward", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--seed",
+                                     "--grid", "--tasks", "--robot"},
                                     {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames"});
   const fs::path demo_dir = args.required("--demo");
   const fs::path out = args.required("--out");
@@ -139,6 +140,10 @@ int run(int argc, char** argv) {
   config.seed = args.unsigned_integer("--seed", 0);
   config.explore_episodes = args.integer("--explore-episodes", 10, 0, 100000);
   config.updates_per_step = args.integer("--updates-per-step", config.updates_per_step, 1, 64);
+  const std::string episode_end = args.text("--episode-end", "bootstrap");
+  if (episode_end != "bootstrap" && episode_end != "terminal")
+    throw hudor::apps::ArgumentError("option --episode-end: '" + episode_end + "' is neither bootstrap nor terminal");
+  config.terminal_episode_end = episode_end == "terminal";
   config.spatial_offset = !args.has("--no-offset");
   config.fixed_start = args.has("--fixed-start");
   config.grid_size = args.integer("--grid", 50, 2, 1000);

@@ -75,6 +75,7 @@ TEST_CASE("hudor-train writes its settings, a log row per episode, a checkpoint 
   const nlohmann::json settings = nlohmann::json::parse(read_text(f.run / "run.json"));
   CHECK(settings.at("task") == "paper_sliding");
   CHECK(settings.at("reward") == "hudor");
+  CHECK(settings.at("episode_end") == "bootstrap");
 }
 
 TEST_CASE("a run stopped after 2 episodes and resumed to 4 repeats the straight 4-episode run exactly") {
@@ -144,6 +145,25 @@ TEST_CASE("resuming a run with other settings is refused naming the setting") {
   CHECK(csv_rows(f.run / "train_log.csv").size() == 5);
 }
 
+TEST_CASE("a run.json with an unknown episode_end is refused naming the file and the field") {
+  const Fixture& f = fixture();
+  REQUIRE(f.train.exit_code == 0);
+  const fs::path runs = f.scratch / "bad_runs";
+  fs::create_directories(runs);
+  fs::copy(f.run, runs / "hudor", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  nlohmann::json settings = nlohmann::json::parse(read_text(runs / "hudor" / "run.json"));
+  settings["episode_end"] = "sometimes";
+  std::ofstream(runs / "hudor" / "run.json") << settings.dump(2) << "\n";
+  const Run r = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(f.demo) + " --runs " + quoted(runs) + " --methods hudor --configs 1 --out " +
+                        quoted(f.scratch / "bad_eval"),
+                    f.scratch);
+  CHECK(r.exit_code == 1);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("run.json") != std::string::npos);
+  CHECK(r.err.find("'episode_end'") != std::string::npos);
+  CHECK(r.err.find("sometimes") != std::string::npos);
+}
+
 TEST_CASE("hudor-train and hudor-eval refuse bad arguments with one line naming the argument") {
   const fs::path scratch = scratch_dir("train_eval_args");
   struct Case {
@@ -156,6 +176,7 @@ TEST_CASE("hudor-train and hudor-eval refuse bad arguments with one line naming 
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --reward dtw", "'dtw'", 1},
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch / "nowhere") + " --out " + quoted(scratch / "x"), "nowhere", 2},
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --bogus 1", "--bogus", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --episode-end forever", "'forever'", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods replay,dtw", "'dtw'", 1},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods hudor", "--runs", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --configs -3", "--configs", 2},

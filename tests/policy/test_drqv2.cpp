@@ -388,6 +388,32 @@ TEST_CASE("end_episode refuses a reward count that does not match the steps", "[
   CHECK_THROWS_AS(policy.end_episode(std::vector<double>{1.0}, o), PolicyError);
 }
 
+TEST_CASE("an episode's end bootstraps (the reference's) or, with terminal_episode_end, ends the return", "[policy][residual]") {
+  for (const bool terminal : {false, true}) {
+    ResidualPolicyConfig config = ResidualPolicyConfig::for_task(k_card_sliding);
+    config.learner.num_expl_steps = 0;
+    config.learner.num_seed_steps = 1000;  // no updates: only the stored transitions matter
+    config.terminal_episode_end = terminal;
+    ResidualPolicy<float> policy(config);
+    ResidualObservation<float> o;
+    policy.begin_episode();
+    for (int t = 0; t < 4; ++t) static_cast<void>(policy.act(o));
+    policy.end_episode(std::vector<double>{-1.0, -1.0, -1.0, -2.0}, o);
+    INFO("terminal_episode_end = " << terminal);
+    const auto& replay = policy.learner().replay();
+    REQUIRE(replay.num_sampleable() == 4);
+    // The last step's return: its own reward, then gamma times the critic's value of the final
+    // observation, or nothing after it.
+    const auto last = replay.nstep_return(3);
+    CHECK(last.reward == Approx(-2.0));
+    CHECK(last.steps == 1);
+    if (terminal) CHECK(last.discount == 0.0);
+    else CHECK(last.discount == Approx(config.learner.gamma));
+    // Three steps before the end the n-step window (3) does not reach it: the same either way.
+    CHECK(replay.nstep_return(0).discount == Approx(std::pow(config.learner.gamma, 3)));
+  }
+}
+
 TEST_CASE("invalid configurations are rejected naming the field", "[policy][drqv2]") {
   const auto message = [](DrqV2Config c) {
     try {

@@ -65,6 +65,11 @@ struct ResidualPolicyConfig {
   double ou_dt = 0.01;
   OuStart ou_start = OuStart::zero;  ///< the reference's; training runs draw it (OuStart::stationary)
   Eigen::Index max_episode_steps = 120;  ///< the reference caps episodes at 120 steps
+  /// Whether an episode's last transition ends the return (no bootstrap from the final
+  /// observation). The reference bootstraps there, DrQ-v2's time-limit convention, so the critic's
+  /// values drift towards reward / (1 - gamma); an episode of HuDOR replays a demonstration of
+  /// fixed length and nothing follows its end, which terminal states.
+  bool terminal_episode_end = false;
 
   /// A configuration for one of the paper's tasks.
   static ResidualPolicyConfig for_task(const TaskPreset& task) {
@@ -142,9 +147,11 @@ class ResidualPolicy {
 
   /// Hands the recorded episode to the learner with one reward per step (rewards.size() must
   /// equal episode_step()); the learner runs its scheduled updates. final_observation follows
-  /// the last action; terminal: do not bootstrap from it (HuDOR's episodes end on a time limit).
+  /// the last action; terminal: do not bootstrap from it (HuDOR's episodes end on a time limit;
+  /// ResidualPolicyConfig::terminal_episode_end makes every episode's end terminal).
   template <class Rewards>
   void end_episode(const Rewards& rewards, const ResidualObservation<Scalar>& final_observation, bool terminal = false) {
+    terminal = terminal || config_.terminal_episode_end;
     const auto n = static_cast<Eigen::Index>(rewards.size());
     if (n != episode_step_)
       throw PolicyError("ResidualPolicy::end_episode: " + std::to_string(n) + " rewards for " +
