@@ -6,10 +6,14 @@ if(NOT tinyxml2_FOUND OR NOT urdfdom_FOUND)
   return()
 endif()
 
-add_executable(hudor-codegen main.cpp urdf_model.cpp generator.cpp)
+# The URDF reader and the generator, shared by the tool and its tests (tests/codegen, the parser fuzz test).
+add_library(hudor_codegen_core STATIC urdf_model.cpp generator.cpp)
+target_include_directories(hudor_codegen_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(hudor_codegen_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(hudor_codegen_core PUBLIC hudor::hudor PRIVATE hudor_warnings tinyxml2::tinyxml2 ${urdfdom_LIBRARIES})
+add_executable(hudor-codegen main.cpp)
 add_executable(hudor::hudor-codegen ALIAS hudor-codegen)
-target_link_libraries(hudor-codegen PRIVATE hudor::hudor hudor_warnings tinyxml2::tinyxml2 ${urdfdom_LIBRARIES})
-target_include_directories(hudor-codegen SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(hudor-codegen PRIVATE hudor_codegen_core hudor_warnings)
 install(TARGETS hudor-codegen EXPORT hudorTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The project's robots: hudor-regenerate-robots rewrites the checked-in headers in include/hudor/robots

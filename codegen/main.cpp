@@ -1,11 +1,13 @@
 // hudor-codegen: URDF -> a header with compile-time kinematics (a hudor::RobotModel).
-// Errors: exit code 1 and one line on stderr naming the file, the element and the value.
+// Errors: one line on stderr naming the file, the element and the value; exit code 1 for a bad
+// URDF or an unwritable output, 2 for a bad command line.
 
-#include <fstream>
-#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <hudor/core/files.hpp>
+#include <hudor/experiment/app_main.hpp>
 
 #include "generator.hpp"
 #include "urdf_model.hpp"
@@ -40,64 +42,29 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
-int fail(const std::string& message) {
-  std::cerr << "hudor-codegen: " << message << "\n";
-  return 1;
+int run(int argc, char** argv) {
+  namespace ex = hudor::experiment;
+  const ex::Arguments args(argc, argv, {"--urdf", "--tips", "--name", "--namespace", "--root", "--out"}, {"--no-collision"});
+  hudor::codegen::GenerateOptions options;
+  const std::string urdf = args.required("--urdf"), tips = args.required("--tips"), out = args.required("--out");
+  options.class_name = args.required("--name");
+  options.name_space = args.text("--namespace", options.name_space);
+  options.root = args.text("--root", options.root);
+  options.collision = !args.has("--no-collision");
+  options.tips = split(tips, ',');
+  for (const std::string& t : options.tips)
+    if (t.empty()) throw ex::ArgumentError("--tips '" + tips + "': empty link name");
+  hudor::check_writable_file<hudor::codegen::CodegenError>(out, "--out");
+
+  const hudor::codegen::UrdfModel model = hudor::codegen::read_urdf(urdf);
+  const std::string header = hudor::codegen::generate_header(model, options);
+  hudor::codegen::check_with_urdfdom(model);
+  // Written only on success, through a temporary file renamed over --out: a failed or killed run
+  // leaves the old header as it was.
+  hudor::write_file_atomically<hudor::codegen::CodegenError>(out, header);
+  return ex::ExitStatus::ok;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  std::string urdf, tips, out;
-  bool have_name = false;
-  hudor::codegen::GenerateOptions options;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << k_usage;
-      return 0;
-    }
-    if (a == "--no-collision") {
-      options.collision = false;
-      continue;
-    }
-    if (a != "--urdf" && a != "--tips" && a != "--name" && a != "--namespace" && a != "--root" && a != "--out")
-      return fail("unknown argument '" + a + "' (see --help)");
-    if (i + 1 >= args.size()) return fail(a + " needs a value (see --help)");
-    const std::string& v = args[++i];
-    if (a == "--urdf") urdf = v;
-    if (a == "--tips") tips = v;
-    if (a == "--name") {
-      options.class_name = v;
-      have_name = true;
-    }
-    if (a == "--namespace") options.name_space = v;
-    if (a == "--root") options.root = v;
-    if (a == "--out") out = v;
-  }
-  if (urdf.empty()) return fail("--urdf FILE is required (see --help)");
-  if (tips.empty()) return fail("--tips LINK[,LINK...] is required (see --help)");
-  if (!have_name) return fail("--name ClassName is required (see --help)");
-  if (out.empty()) return fail("--out FILE.hpp is required (see --help)");
-  options.tips = split(tips, ',');
-  for (const std::string& t : options.tips)
-    if (t.empty()) return fail("--tips '" + tips + "': empty link name");
-
-  try {
-    const hudor::codegen::UrdfModel model = hudor::codegen::read_urdf(urdf);
-    const std::string header = hudor::codegen::generate_header(model, options);
-    hudor::codegen::check_with_urdfdom(model);
-    // Written only on success: a failed run leaves no half-written header behind.
-    std::ofstream file(out, std::ios::binary | std::ios::trunc);
-    if (!file) return fail(out + ": cannot open for writing");
-    file << header;
-    file.close();
-    if (!file) return fail(out + ": write failed");
-  } catch (const hudor::codegen::CodegenError& e) {
-    return fail(e.what());
-  } catch (const std::exception& e) {
-    return fail(urdf + ": " + e.what());
-  }
-  return 0;
-}
+int main(int argc, char** argv) { return hudor::experiment::run_main("hudor-codegen", k_usage, argc, argv, run); }

@@ -2,11 +2,11 @@ find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 include(${PROJECT_SOURCE_DIR}/cmake/HudorKdl.cmake)
 
-# hudor_add_test(<name> SOURCES <files> [LIBS <targets>] [DEFINITIONS <defs>])
+# hudor_add_test(<name> SOURCES <files> [LIBS <targets>] [DEFINITIONS <defs>] [PROPERTIES <ctest properties>])
 # One Catch2 executable; every TEST_CASE becomes a ctest. A test that prints HUDOR_SKIPPED
 # (see support/hudor_test_support.hpp) is reported as skipped, e.g. when ../shared is absent.
 function(hudor_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEFINITIONS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE hudor::hudor hudor_warnings Catch2::Catch2WithMain ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -15,10 +15,10 @@ function(hudor_add_test name)
     HUDOR_BINARY_DIR="${PROJECT_BINARY_DIR}"
     HUDOR_SHARED_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/../shared"
     ${ARG_DEFINITIONS})
-  catch_discover_tests(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "HUDOR_SKIPPED")
+  catch_discover_tests(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "HUDOR_SKIPPED" ${ARG_PROPERTIES})
 endfunction()
 
-foreach(module kinematics codegen robots retarget ik collision tracking reward policy env sim ros pipeline apps install)
+foreach(module core kinematics codegen robots retarget ik collision tracking reward policy env sim ros pipeline experiment fuzz apps install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

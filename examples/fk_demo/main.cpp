@@ -1,23 +1,36 @@
 // hudor-fk-demo: the four fingertip positions of the JACO2 + Allegro at its home pose, and the time
 // per forward-kinematics call of the generated model.
-//   hudor-fk-demo [calls]
+//   hudor-fk-demo [calls]     (calls: 1 to 10^9; exit 2 for a bad argument)
 // Home pose: the hand's joints at the middle of their limits; the arm at (4.80, 2.92, 1.00, 4.20,
 // 1.45, 1.32) rad, elbow bent with the hand in front of and above the base.
+#include <cerrno>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include <hudor/experiment/app_main.hpp>
 #include <hudor/kinematics/configuration.hpp>
 #include <hudor/robots/jaco_allegro.hpp>
 
 using Robot = hudor::robots::JacoAllegro;
 
-int main(int argc, char** argv) {
+namespace {
+
+constexpr long k_max_calls = 1000000000;  // about a minute of the slower loop
+constexpr const char* k_usage = "usage: hudor-fk-demo [calls] (1 to 1000000000, default 1000000)";
+
+int run(int argc, char** argv) {
   long calls = 1000000;
-  if (argc > 2 || (argc == 2 && (calls = std::strtol(argv[1], nullptr, 10)) <= 0)) {
-    std::fprintf(stderr, "usage: hudor-fk-demo [calls > 0]\n");
-    return 1;
+  if (argc > 2) throw hudor::experiment::ArgumentError("one argument at most");
+  if (argc == 2) {
+    const std::string text = argv[1];
+    if (text == "--help" || text == "-h") throw hudor::experiment::HelpRequested{};
+    char* end = nullptr;
+    errno = 0;
+    calls = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || errno != 0 || calls < 1 || calls > k_max_calls)
+      throw hudor::experiment::ArgumentError("calls '" + text + "' is not an integer in [1, " + std::to_string(k_max_calls) + "]");
   }
   hudor::Configuration<Robot> home = hudor::mid_limits<Robot>();
   home.head<6>() << 4.80, 2.92, 1.00, 4.20, 1.45, 1.32;
@@ -50,3 +63,7 @@ int main(int argc, char** argv) {
               fk_ns, fused_ns);
   return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return hudor::experiment::run_main("hudor-fk-demo", k_usage, argc, argv, run); }

@@ -17,8 +17,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../common/arguments.hpp"
-#include "../common/sim_app.hpp"
+#include "hudor/core/cleanup.hpp"
+#include "hudor/experiment/app_main.hpp"
+#include "hudor/experiment/session_options.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/sim/gap_diagnostic.hpp"
 
@@ -26,6 +27,7 @@ namespace {
 
 using Robot = hudor::robots::JacoAllegro;
 namespace sim = hudor::sim;
+namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-gap --demo DIR [--task T] [--levels N] [--starts N] [--json] [--grid G] [--tasks DIR] [--robot URDF]";
@@ -48,12 +50,13 @@ std::string millimetres(const sim::GapCorrection& c, const std::vector<int>& axe
 }
 
 int run(int argc, char** argv) {
-  const hudor::apps::Arguments args(argc, argv, {"--demo", "--task", "--levels", "--starts", "--grid", "--tasks", "--robot"}, {"--json"});
+  const ex::Arguments args(argc, argv, {"--demo", "--task", "--levels", "--starts", "--grid", "--tasks", "--robot"}, {"--json"});
   sim::GapOptions options;
   options.levels = args.integer("--levels", 5, 2, 21);
   options.starts = args.integer("--starts", 0, 0, 100);
   const bool json = args.has("--json");
-  sim::TaskSessionOptions session_options = hudor::apps::session_options(args, "hudor-gap");
+  const hudor::ScratchDirectory scratch("hudor-gap");
+  sim::TaskSessionOptions session_options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
   session_options.task = args.text("--task", "");
   sim::TaskSession<Robot> session(session_options);
   const std::string unit = session.description().success_unit;
@@ -100,4 +103,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return hudor::apps::run_main("hudor-gap", k_usage, argc, argv, run); }
+int main(int argc, char** argv) { return ex::run_main("hudor-gap", k_usage, argc, argv, run); }

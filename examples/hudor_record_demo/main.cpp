@@ -4,16 +4,14 @@
 // the headset frame: index, middle, ring, thumb; the camera's Image and CameraInfo; see
 // include/hudor/ros/demonstration_recorder.hpp) into DIR in the demonstration format, which
 // hudor-retarget and hudor-train read. Stops --duration seconds after the first fingertip sample,
-// or on Ctrl-C. Prints its counts once a second.
+// or on Ctrl-C (SIGINT or SIGTERM: the recording is finished and kept). Prints its counts once a second.
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <iostream>
 #include <thread>
 
-#include "../common/arguments.hpp"
-#include "../common/run_main.hpp"
+#include "hudor/core/cleanup.hpp"
+#include "hudor/experiment/app_main.hpp"
 #include "hudor/retarget/calibration.hpp"
 #include "hudor/ros/demonstration_recorder.hpp"
 
@@ -23,10 +21,8 @@ constexpr const char* k_usage =
     "usage: hudor-record-demo --out DIR --calibration FILE [--duration S] [--wait S] [--task NAME]"
     " [--fingertips TOPIC] [--image TOPIC] [--camera-info TOPIC]";
 
-std::atomic<bool> interrupted{false};
-
 int run(int argc, char** argv) {
-  const hudor::apps::Arguments args(argc, argv, {"--out", "--calibration", "--duration", "--wait", "--task", "--fingertips", "--image", "--camera-info"},
+  const hudor::experiment::Arguments args(argc, argv, {"--out", "--calibration", "--duration", "--wait", "--task", "--fingertips", "--image", "--camera-info"},
                                     {});
   hudor::ros::RecorderOptions options;
   options.out_dir = args.required("--out");
@@ -40,13 +36,12 @@ int run(int argc, char** argv) {
 
   hudor::ros::Node node("hudor_record_demo");
   hudor::ros::DemonstrationRecorder recorder(node, options);
-  std::signal(SIGINT, [](int) { interrupted = true; });
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
   std::cerr << "hudor-record-demo: waiting for " << options.fingertip_topic << " and " << options.camera.image << "\n";
   auto first_sample = Clock::time_point::max();
   auto next_report = started + std::chrono::seconds(1);
-  while (!interrupted) {
+  while (!hudor::stop_requested()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const auto now = Clock::now();
     const hudor::ros::RecorderCounts c = recorder.counts();
@@ -69,4 +64,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return hudor::apps::run_main("hudor-record-demo", k_usage, argc, argv, run); }
+int main(int argc, char** argv) { return hudor::experiment::run_main("hudor-record-demo", k_usage, argc, argv, run, hudor::experiment::Signals::stop_at_safe_point); }

@@ -2,7 +2,8 @@
 // The open-loop replay of a demonstration (docs/demonstration_format.md) in the task's MuJoCo
 // scene: the episode engine of training and evaluation (pipeline::run_rollout in the task session)
 // with no residual and no offset, from the demonstration's own object start (simulation.json), or
-// from one drawn from --seed when it records none; every command through the task's safety layer.
+// from one drawn from --seed when it records none; every command through the task's safety layer
+// (the same limits as training and evaluation: joints, velocities, workspace box, watchdog).
 // Prints the task's success measure, or with --json one object: task, method ("replay"), success,
 // measure (the task's unit), frames (replayed control steps), ik_failures (steps whose IK stopped
 // short of converging), min_link_table_clearance_m (the smallest clearance the IK reported for the
@@ -10,13 +11,15 @@
 // refused_commands (each also printed on stderr) and stages (the task's stages, reached or not).
 // `hudor-eval --methods replay` plays the same episode for a start.
 
+#include <cmath>
 #include <iostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
-#include "../common/arguments.hpp"
-#include "../common/sim_app.hpp"
+#include "hudor/core/cleanup.hpp"
+#include "hudor/experiment/app_main.hpp"
+#include "hudor/experiment/session_options.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/sim/task_session.hpp"
 
@@ -24,18 +27,23 @@ namespace {
 
 using Robot = hudor::robots::JacoAllegro;
 namespace sim = hudor::sim;
+namespace ex = hudor::experiment;
 
 constexpr const char* k_usage = "usage: hudor-replay --demo DIR [--task NAME] [--seed S] [--json] [--grid G] [--tasks DIR] [--robot URDF]";
 
 int run(int argc, char** argv) {
-  const hudor::apps::Arguments args(argc, argv, {"--demo", "--task", "--seed", "--grid", "--tasks", "--robot"}, {"--json"});
-  sim::TaskSessionOptions options = hudor::apps::session_options(args, "hudor-replay");
+  const ex::Arguments args(argc, argv, {"--demo", "--task", "--seed", "--grid", "--tasks", "--robot"}, {"--json"});
+  const hudor::ScratchDirectory scratch("hudor-replay");
+  sim::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
   options.task = args.text("--task", "");
   options.start_seed = args.unsigned_integer("--seed", 0);
   const bool json = args.has("--json");
   sim::TaskSession<Robot> session(options);
   const sim::TaskDescription& d = session.description();
   const sim::SimEpisode<Robot> episode = session.run(session.demo_objects(), nullptr, hudor::pipeline::ResidualMode::replay, false, "replay");
+  if (!std::isfinite(episode.result.measure) || !std::isfinite(episode.rollout.min_clearance_m))
+    throw sim::SimError(options.demo_dir.string() + ": the replay's measure (" + std::to_string(episode.result.measure) + ") or link clearance (" +
+                        std::to_string(episode.rollout.min_clearance_m) + " m) is not finite");
   for (const std::string& line : episode.rollout.refusals) std::cerr << "hudor-replay: refused " << line << "\n";
   nlohmann::json stages = nlohmann::json::array();
   for (const sim::Stage& s : episode.result.stages) stages.push_back({{"name", s.name}, {"reached", s.reached}});
@@ -64,4 +72,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return hudor::apps::run_main("hudor-replay", k_usage, argc, argv, run); }
+int main(int argc, char** argv) { return ex::run_main("hudor-replay", k_usage, argc, argv, run); }

@@ -3,100 +3,32 @@
 //   hudor-reward --human H.npy --robot R.npy [--rotation] [--last K] [--align truncate|resample]
 //                [--image-size W,H] [--min-visible N] [--unknown refuse|hold] [--json]
 // Prints one reward per frame and the total; with --json exactly one object
-// {"rewards": [...], "total": ...}. Bad arguments exit 2, unusable inputs 1, each with one line.
+// {"rewards": [...], "total": ...}. Bad arguments exit 2, unusable inputs 1, each with one line;
+// a result that is not finite (coordinates so large that the motion overflows) is an error, never
+// printed. --align truncate warns on stderr when it drops frames of the longer trajectory.
 // A frame whose object position is unknown (fewer than --min-visible points visible in it and in
 // the first frame: the tracker lost the object) is refused with one line per such frame (exit 1),
 // or, with --unknown hold, scored at the motion of the last known frame before it (one line per
 // such frame on stderr says so).
 
 #include <charconv>
-#include <cstdlib>
 #include <iostream>
-#include <optional>
 #include <string>
-#include <string_view>
-#include <system_error>
 #include <utility>
 
+#include "hudor/experiment/app_main.hpp"
 #include "hudor/reward/object_rewards.hpp"
 #include "hudor/tracking/tracks_io.hpp"
 
 namespace {
 
-constexpr std::string_view k_usage =
+namespace ex = hudor::experiment;
+
+constexpr const char* k_usage =
     "usage: hudor-reward --human H.npy --robot R.npy [--rotation] [--last K] [--align truncate|resample] "
     "[--image-size W,H] [--min-visible N] [--unknown refuse|hold] [--json]";
 
-struct UsageError {
-  std::string message;
-};
-
-struct Arguments {
-  std::string human, robot;
-  bool json = false;
-  bool hold_unknown = false;
-  hudor::reward::RewardOptions reward;
-  hudor::reward::MotionOptions motion;
-};
-
-int parse_positive(std::string_view option, std::string_view text) {
-  int value = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || value < 1)
-    throw UsageError{std::string(option) + " expects a positive integer, got '" + std::string(text) + "'"};
-  return value;
-}
-
-Arguments parse(int argc, char** argv) {
-  Arguments args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    const auto value = [&]() -> std::string_view {
-      if (i + 1 >= argc) throw UsageError{std::string(arg) + " expects a value"};
-      return argv[++i];
-    };
-    if (arg == "--human") {
-      args.human = value();
-    } else if (arg == "--robot") {
-      args.robot = value();
-    } else if (arg == "--rotation") {
-      args.reward.rotation = true;
-    } else if (arg == "--json") {
-      args.json = true;
-    } else if (arg == "--last") {
-      args.reward.last_frames = parse_positive(arg, value());
-    } else if (arg == "--min-visible") {
-      args.motion.min_visible_points = parse_positive(arg, value());
-    } else if (arg == "--align") {
-      const auto mode = value();
-      if (mode == "truncate") args.reward.alignment = hudor::reward::Alignment::truncate;
-      else if (mode == "resample") args.reward.alignment = hudor::reward::Alignment::resample;
-      else throw UsageError{"--align expects truncate or resample, got '" + std::string(mode) + "'"};
-    } else if (arg == "--unknown") {
-      const auto mode = value();
-      if (mode == "refuse" || mode == "hold") args.hold_unknown = mode == "hold";
-      else throw UsageError{"--unknown expects refuse or hold, got '" + std::string(mode) + "'"};
-    } else if (arg == "--image-size") {
-      const auto size = value();
-      const auto comma = size.find(',');
-      if (comma == std::string_view::npos) throw UsageError{"--image-size expects W,H, got '" + std::string(size) + "'"};
-      hudor::reward::ImageNormalisation normalisation;
-      normalisation.width_px = parse_positive("--image-size", size.substr(0, comma));
-      normalisation.height_px = parse_positive("--image-size", size.substr(comma + 1));
-      args.motion.normalisation = normalisation;
-    } else if (arg == "--help" || arg == "-h") {
-      std::cout << k_usage << '\n';
-      std::exit(0);
-    } else {
-      throw UsageError{"unknown argument '" + std::string(arg) + "'"};
-    }
-  }
-  if (args.human.empty()) throw UsageError{"--human H.npy is required"};
-  if (args.robot.empty()) throw UsageError{"--robot R.npy is required"};
-  return args;
-}
-
-// The shortest text that reads back as the same double (valid JSON for finite values).
+// The shortest text that reads back as the same double (the values are finite: object_rewards checks).
 std::string number(double x) {
   if (x == 0.0) x = 0.0;  // print a zero reward as 0, not -0
   char buffer[32];
@@ -104,49 +36,69 @@ std::string number(double x) {
   return std::string(buffer, result.ptr);
 }
 
+int run(int argc, char** argv) {
+  const ex::Arguments args(argc, argv, {"--human", "--robot", "--last", "--align", "--image-size", "--min-visible", "--unknown"}, {"--rotation", "--json"});
+  const std::string human_file = args.required("--human"), robot_file = args.required("--robot");
+  hudor::reward::RewardOptions reward;
+  hudor::reward::MotionOptions motion;
+  reward.rotation = args.has("--rotation");
+  reward.last_frames = args.integer("--last", 0, 1, ex::SizeBounds::frames);
+  reward.alignment = args.choice("--align", "truncate", {"truncate", "resample"}) == "truncate" ? hudor::reward::Alignment::truncate
+                                                                                               : hudor::reward::Alignment::resample;
+  motion.min_visible_points = args.integer("--min-visible", motion.min_visible_points, 1, ex::SizeBounds::grid * ex::SizeBounds::grid);
+  if (const auto size = args.get("--image-size")) {
+    const auto comma = size->find(',');
+    if (comma == std::string::npos) throw ex::ArgumentError("--image-size '" + *size + "' is not W,H");
+    hudor::reward::ImageNormalisation normalisation;
+    const auto side = [&](const std::string& text, const char* name) {
+      int value = 0;
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+      if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value < 1 || value > ex::SizeBounds::image_px)
+        throw ex::ArgumentError("--image-size '" + *size + "': " + name + " is not an integer in [1, " + std::to_string(ex::SizeBounds::image_px) + "]");
+      return value;
+    };
+    normalisation.width_px = side(size->substr(0, comma), "W");
+    normalisation.height_px = side(size->substr(comma + 1), "H");
+    motion.normalisation = normalisation;
+  }
+  const bool hold_unknown = args.choice("--unknown", "refuse", {"refuse", "hold"}) == "hold";
+  const bool json = args.has("--json");
+
+  const auto human = hudor::tracking::read_tracks<double>(human_file);
+  const auto robot = hudor::tracking::read_tracks<double>(robot_file);
+  // Every unknown frame is named: refused by default, or scored at the last known motion.
+  int unknown = 0;
+  for (const auto& [file, tracks] : {std::pair{&human_file, &human}, std::pair{&robot_file, &robot}}) {
+    for (const auto& u : hudor::reward::unknown_frames(*tracks, motion, *file)) {
+      std::cerr << "hudor-reward: " << *file << ": field 'visible': frame " << u.frame << " has " << u.visible_points
+                << " points visible in it and in the first frame, fewer than " << motion.min_visible_points
+                << ": the object's position is unknown" << (hold_unknown ? ", scored at the last known frame's motion" : "") << '\n';
+      ++unknown;
+    }
+  }
+  if (unknown > 0 && !hold_unknown) {
+    std::cerr << "hudor-reward: " << unknown << " unknown frames refused (--unknown hold scores each at the last known frame's motion)\n";
+    return ex::ExitStatus::error;
+  }
+  const auto human_motion = hudor::reward::object_motion_holding_unknown(human, motion, human_file);
+  const auto robot_motion = hudor::reward::object_motion_holding_unknown(robot, motion, robot_file);
+  const Eigen::VectorXd rewards = hudor::reward::object_rewards(human_motion, robot_motion, reward, human_file + " against " + robot_file);
+  if (reward.alignment == hudor::reward::Alignment::truncate && human.num_frames() != robot.num_frames())
+    std::cerr << "hudor-reward: warning: --align truncate scores the first " << rewards.size() << " frames only (" << human_file << " has "
+              << human.num_frames() << ", " << robot_file << " " << robot.num_frames() << "); --align resample compares whole trajectories\n";
+  const double total = hudor::reward::checked_total(rewards, human_file + " against " + robot_file);
+  if (json) {
+    std::string out = "{\"rewards\": [";
+    for (Eigen::Index t = 0; t < rewards.size(); ++t) out += (t ? ", " : "") + number(rewards(t));
+    std::cout << out << "], \"total\": " << number(total) << "}\n";
+  } else {
+    std::cout << "# frame reward\n";
+    for (Eigen::Index t = 0; t < rewards.size(); ++t) std::cout << t << ' ' << number(rewards(t)) << '\n';
+    std::cout << "total " << number(total) << '\n';
+  }
+  return ex::ExitStatus::ok;
+}
+
 }  // namespace
 
-int main(int argc, char** argv) {
-  Arguments args;
-  try {
-    args = parse(argc, argv);
-  } catch (const UsageError& e) {
-    std::cerr << "hudor-reward: " << e.message << " (" << k_usage << ")\n";
-    return 2;
-  }
-  try {
-    const auto human = hudor::tracking::read_tracks<double>(args.human);
-    const auto robot = hudor::tracking::read_tracks<double>(args.robot);
-    // Every unknown frame is named: refused by default, or scored at the last known motion.
-    int unknown = 0;
-    for (const auto& [file, tracks] : {std::pair{&args.human, &human}, std::pair{&args.robot, &robot}}) {
-      for (const auto& u : hudor::reward::unknown_frames(*tracks, args.motion, *file)) {
-        std::cerr << "hudor-reward: " << *file << ": field 'visible': frame " << u.frame << " has " << u.visible_points
-                  << " points visible in it and in the first frame, fewer than " << args.motion.min_visible_points
-                  << ": the object's position is unknown" << (args.hold_unknown ? ", scored at the last known frame's motion" : "") << '\n';
-        ++unknown;
-      }
-    }
-    if (unknown > 0 && !args.hold_unknown) {
-      std::cerr << "hudor-reward: " << unknown << " unknown frames refused (--unknown hold scores each at the last known frame's motion)\n";
-      return 1;
-    }
-    const auto human_motion = hudor::reward::object_motion_holding_unknown(human, args.motion, args.human);
-    const auto robot_motion = hudor::reward::object_motion_holding_unknown(robot, args.motion, args.robot);
-    const Eigen::VectorXd rewards = hudor::reward::object_rewards(human_motion, robot_motion, args.reward);
-    const double total = rewards.sum();
-    if (args.json) {
-      std::string out = "{\"rewards\": [";
-      for (Eigen::Index t = 0; t < rewards.size(); ++t) out += (t ? ", " : "") + number(rewards(t));
-      std::cout << out << "], \"total\": " << number(total) << "}\n";
-    } else {
-      std::cout << "# frame reward\n";
-      for (Eigen::Index t = 0; t < rewards.size(); ++t) std::cout << t << ' ' << number(rewards(t)) << '\n';
-      std::cout << "total " << number(total) << '\n';
-    }
-  } catch (const hudor::Error& e) {
-    std::cerr << "hudor-reward: " << e.what() << '\n';
-    return 1;
-  }
-  return 0;
-}
+int main(int argc, char** argv) { return ex::run_main("hudor-reward", k_usage, argc, argv, run); }

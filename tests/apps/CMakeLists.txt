@@ -1,3 +1,6 @@
+# scripts/pipeline.sh with stand-ins for the apps (bash only).
+hudor_add_test(hudor_test_pipeline_script SOURCES test_pipeline_script.cpp)
+
 # The example apps run end to end (hudor-make-demo -> hudor-replay; -> hudor-train -> hudor-eval). The apps are defined in
 # examples/, which the top level adds after tests/, so the test is declared once the whole tree
 # has been read (deferred to the end of the top-level directory; arguments and variables of a
@@ -38,6 +41,24 @@ function(hudor_add_app_tests)
                   HUDOR_RECORD_DEMO_EXE="$<TARGET_FILE:hudor-record-demo>" HUDOR_RETARGET_EXE="$<TARGET_FILE:hudor-retarget>")
     target_include_directories(hudor_ros_record_demo_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros)
     add_dependencies(hudor_ros_record_demo_tests hudor-record-demo hudor-retarget)
+  endif()
+  if(TARGET hudor-train AND TARGET hudor-eval AND TARGET hudor-make-demo AND TARGET hudor-replay)
+    find_package(Catch2 2.13 REQUIRED)
+    include(Catch)
+    find_package(nlohmann_json 3 REQUIRED)
+    # One simulated paper-sliding demonstration for the reliability and kill tests (a ctest fixture:
+    # made once per ctest run, before them; they only read it).
+    set(demo ${PROJECT_BINARY_DIR}/test_fixtures/paper_sliding_demo)
+    add_test(NAME hudor_fixture_demo COMMAND hudor-make-demo --task paper_sliding --seed 0 --force --out ${demo})
+    set_tests_properties(hudor_fixture_demo PROPERTIES FIXTURES_SETUP hudor_demo)
+    set(exes HUDOR_TRAIN_EXE="$<TARGET_FILE:hudor-train>" HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>"
+             HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>" HUDOR_REPLAY_EXE="$<TARGET_FILE:hudor-replay>" HUDOR_FIXTURE_DEMO="${demo}")
+    hudor_add_test(hudor_test_reliability SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_reliability.cpp LIBS nlohmann_json::nlohmann_json
+      DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo)
+    add_dependencies(hudor_test_reliability hudor-train hudor-eval hudor-make-demo hudor-replay)
+    hudor_add_test(hudor_test_kill SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_kill.cpp LIBS nlohmann_json::nlohmann_json
+      DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 900)
+    add_dependencies(hudor_test_kill hudor-train)
   endif()
 endfunction()
 find_package(nlohmann_json 3 QUIET)

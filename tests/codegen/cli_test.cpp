@@ -252,3 +252,31 @@ TEST_CASE("regenerating the checked-in robot headers from robots/*.urdf gives by
   CHECK(checked == listed);  // every robot of codegen/robots.cmake
   CHECK(listed >= 4);
 }
+
+TEST_CASE("a bad command line exits 2, a bad URDF 1") {
+  const fs::path dir = scratch("exit_codes");
+  CHECK(run("--bogus", dir).code == 2);
+  CHECK(run("--urdf " + quote((dir / "absent.urdf").string()) + " --tips tip --name Arm --out " + quote((dir / "out.hpp").string()), dir).code == 1);
+}
+
+TEST_CASE("a write that fails midway leaves the old header as it was") {
+  // The process may write 8 KiB per file (SIGXFSZ ignored: the write fails with EFBIG instead); the
+  // JACO + Allegro header is far larger. Issue 14: the old header was truncated in place.
+  const fs::path dir = scratch("failed_write");
+  const fs::path header = dir / "jaco_allegro.hpp";
+  std::ofstream(header) << "// the old header\n";
+  const std::string args = "--urdf " + quote((hudor::test::source_dir() / "robots/jaco_allegro.urdf").string()) +
+                           " --tips index_tip,middle_tip,ring_tip,thumb_tip --name JacoAllegro --out " + quote(header.string());
+  const std::string cmd = "ulimit -f 16; trap '' XFSZ; " + quote(HUDOR_CODEGEN_EXE) + " " + args + " > /dev/null 2> " +
+                          quote((dir / "stderr.txt").string());
+  const int status = std::system(cmd.c_str());
+  const std::string err = read(dir / "stderr.txt");
+  INFO("stderr: " << err);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
+  CHECK(err.find("jaco_allegro.hpp") != std::string::npos);
+  CHECK(read(header) == "// the old header\n");
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
+  CHECK(files == 2);  // the header and stderr.txt: no temporary left
+}

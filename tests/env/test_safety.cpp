@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <vector>
 
 #include "fake_robot.hpp"
 #include "hudor/env/replay.hpp"
@@ -233,4 +235,88 @@ TEST_CASE("the report describes every violation by joint name", "[env][safety]")
   CHECK_THAT(text, Catch::StartsWith("refused"));
   CHECK_THAT(text, Catch::Contains("position_limit joint shoulder value 3 limit 2"));
   CHECK_THAT(text, Catch::Contains("velocity_limit joint shoulder"));
+}
+
+namespace {
+
+// The ideal arm, with every command it receives kept: what a real driver would be asked to do.
+class RecordingArm : public IdealArmEnvironment {
+ public:
+  void send_joint_targets(const Configuration<Robot>& q_target) {
+    received.push_back(q_target);
+    IdealArmEnvironment::send_joint_targets(q_target);
+  }
+  std::vector<Q> received;
+};
+static_assert(hudor::env::Environment<RecordingArm>);
+
+// Whether a wrapper hands out its environment for commands or resets.
+template <class Layer>
+concept CommandsThroughInner = requires(Layer& layer, const Q& q, const hudor::env::ResetState<TwoLinkArm>& s) {
+  layer.inner().send_joint_targets(q);
+  layer.inner().reset(s);
+};
+
+}  // namespace
+
+TEST_CASE("the raw environment is reachable only read-only through the safety layer", "[env][safety]") {
+  // Issue 14: inner() handed out the writable environment, a way around every check.
+  static_assert(std::is_same_v<decltype(std::declval<SafetyLayer<IdealArmEnvironment>&>().inner()), const IdealArmEnvironment&>);
+  static_assert(!CommandsThroughInner<SafetyLayer<IdealArmEnvironment>>);
+  static_assert(CommandsThroughInner<hudor::env::SessionRecorder<IdealArmEnvironment>> == false);  // no inner() at all
+  SUCCEED("checked at compile time");
+}
+
+TEST_CASE("a simulator or a recording resets instantly, any other environment is moved home by the layer", "[env][safety]") {
+  static_assert(hudor::env::ResetsInstantly<hudor::env::ReplayEnvironment<TwoLinkArm>>);
+  static_assert(!hudor::env::ResetsInstantly<IdealArmEnvironment>);
+  static_assert(!hudor::env::ResetsInstantly<hudor::env::SessionRecorder<IdealArmEnvironment>>);
+  SUCCEED("checked at compile time");
+}
+
+TEST_CASE("reset moves a robot home within its velocity limits, every step through the checks", "[env][safety]") {
+  RecordingArm arm;
+  arm.reset({Q(-1.5, 1.0), {}});
+  const auto limits = SafetyLimits<TwoLinkArm>::from_model(dt);
+  SafetyLayer safe(arm, limits);
+  // Issue 14: the layer checked q_home, then left the motion to it to the driver.
+  const auto obs = safe.reset({Q(1.5, -2.0), {}});
+  CHECK(obs.q == Q(1.5, -2.0));
+  const Q max_step = hudor::env::k_reset_velocity_fraction * limits.max_velocity * dt;
+  const long expected = static_cast<long>(std::ceil(std::max(3.0 / max_step[0], 3.0 / max_step[1])));
+  REQUIRE(static_cast<long>(arm.received.size()) == expected);
+  CHECK(safe.num_forwarded() == expected);
+  Q previous(-1.5, 1.0);
+  for (const Q& q : arm.received) {
+    CHECK((q - previous).cwiseAbs().cwiseQuotient(limits.max_velocity * dt).maxCoeff() <= hudor::env::k_reset_velocity_fraction + 1e-9);
+    previous = q;
+  }
+  CHECK(arm.received.back() == Q(1.5, -2.0));
+}
+
+TEST_CASE("a reset whose motion home leaves the workspace is refused at that step, the robot held short of it", "[env][safety]") {
+  RecordingArm arm;
+  arm.reset({Q(-1.0, 0.0), {}});  // tip at (0.43, -0.67)
+  auto limits = SafetyLimits<TwoLinkArm>::from_model(dt);
+  limits.workspace_max_m.x() = 0.6;  // home (1.0, 0.0) is inside, the straight line through (0.8, 0) is not
+  SafetyLayer safe(arm, limits);
+  CHECK_THROWS_WITH(safe.reset({Q(1.0, 0.0), {}}), Catch::Contains("step") && Catch::Contains("workspace"));
+  CHECK(safe.num_refused() == 1);
+  CHECK(safe.hold_target()[0] < 0.0);  // held where the line left the box
+}
+
+TEST_CASE("a reset to a home outside the workspace box, or with a stale joint-state feed, is refused before the robot moves", "[env][safety]") {
+  RecordingArm arm;
+  arm.reset({Q(0.2, 0.0), {}});
+  auto limits = SafetyLimits<TwoLinkArm>::from_model(dt);
+  limits.workspace_max_m.y() = 0.5;
+  limits.max_observation_age_s = 0.05;
+  SafetyLayer safe(arm, limits);
+  CHECK_THROWS_WITH(safe.reset({Q(1.5, 0.0), {}}), Catch::Contains("q_home") && Catch::Contains("workspace"));  // tip y = 0.8
+  CHECK(arm.received.empty());
+  for (int k = 0; k < 10; ++k) static_cast<void>(safe.send_joint_targets(Q(0.2, 0.0)));
+  arm.freeze_observations = true;  // observations stamped 0 from now on, 0.1 s old
+  arm.received.clear();
+  CHECK_THROWS_WITH(safe.reset({Q(0.3, 0.0), {}}), Catch::Contains("stale_observation"));
+  CHECK(arm.received.front() == Q(0.2, 0.0));  // the hold target, never the motion
 }

@@ -165,3 +165,26 @@ TEST_CASE("hudor-retarget: writes the trajectory, and bad input exits non-zero w
   CHECK(no_out == 2);
   CHECK(no_out_text.find("--out is required") != std::string::npos);
 }
+
+TEST_CASE("hudor-retarget exits 3 when no step's IK converged, still writing the trajectory for diagnosis") {
+  const fs::path cli = hudor::test::binary_dir() / "examples" / "hudor_retarget" / "hudor-retarget";
+  if (!fs::exists(cli)) HUDOR_SKIP("hudor-retarget is not built");
+  Synthetic s = synthetic_demonstration();
+  const fs::path dir = write_synthetic("retarget_unreachable", s);
+  // The robot's base calibrated 100 m away: no fingertip target is within reach.
+  rt::Calibration far = s.demo.calibration;
+  far.H_RW.translation() += Eigen::Vector3d(100.0, 0.0, 0.0);
+  rt::save_calibration(dir / "far.json", far);
+  const fs::path out = dir / "far.csv", log = dir / "far.log";
+  const std::string command = "\"" + cli.string() + "\" --demo \"" + dir.string() + "\" --calibration \"" + (dir / "far.json").string() +
+                              "\" --out \"" + out.string() + "\" > \"" + log.string() + "\" 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  INFO(text.str());
+  CHECK(WEXITSTATUS(status) == 3);  // issue 14: it exited 0
+  CHECK(text.str().find("0 converged") != std::string::npos);
+  CHECK(text.str().find("no step's IK converged") != std::string::npos);
+  CHECK(fs::exists(out));
+}

@@ -191,33 +191,6 @@ TEST_CASE("an unknown reward name is refused naming it and the three choices") {
   CHECK_THROWS_WITH(pl::parse_reward_kind("dtw"), Catch::Contains("'dtw'") && Catch::Contains("hudor, point_ot, image_ot"));
 }
 
-TEST_CASE("the training log keeps the checkpoint's episodes on resume and drops later rows") {
-  const fs::path dir = hudor::test::process_scratch_dir("pipeline_log");
-  const fs::path csv = dir / "train_log.csv";
-  {
-    pl::TrainingLog log(csv, 0);
-    for (int e = 1; e <= 4; ++e) {
-      pl::EpisodeSummary s;
-      s.episode = e;
-      s.reward = -e;
-      log.append(s);
-    }
-  }
-  {
-    pl::TrainingLog resumed(csv, 3);  // the checkpoint holds 3 episodes
-    CHECK(resumed.kept_rewards() == std::vector<double>{-1.0, -2.0, -3.0});
-  }
-  std::ifstream in(csv);
-  std::string line;
-  std::vector<std::string> lines;
-  while (std::getline(in, line)) lines.push_back(line);
-  REQUIRE(lines.size() == 4);
-  CHECK(lines[0] == pl::k_training_log_header);
-  CHECK(lines[3].rfind("3,", 0) == 0);
-  // A log with fewer episodes than the checkpoint is refused, naming the file.
-  CHECK_THROWS_WITH(pl::TrainingLog(csv, 5), Catch::Contains(csv.string()) && Catch::Contains("holds 3 episodes"));
-}
-
 TEST_CASE("the kept policy ends the window of learning episodes with the best mean training reward") {
   // 2 exploring episodes (never counted), then windows of 3 learning episodes.
   pl::RewardWindowSelector selector(2, 3);

@@ -115,3 +115,16 @@ TEST_CASE("the detected object offset of a shifted start is the shift") {
   CHECK((offset - base - shift).norm() < 0.004);
   CHECK(base.norm() < 0.01);  // at the demonstration's own start, nearly no offset
 }
+
+TEST_CASE("the task session's safety limits bound the fingertips to the scene's workspace and watch the joint-state feed") {
+  sim::TaskSession<Robot>& session = paper_session();
+  const auto& limits = session.safety().limits();
+  // Issue 14: the watchdog (max_observation_age_s) was off in every app; hudor-replay, which had no
+  // workspace box, now takes these limits too.
+  CHECK(limits.max_observation_age_s == Approx(session.environment().control_period_s()));
+  CHECK(limits.workspace_min_m.allFinite());
+  CHECK(limits.workspace_max_m.allFinite());
+  const auto same = sim::TaskSession<Robot>::safety_limits(session.environment());
+  CHECK(same.workspace_min_m == limits.workspace_min_m);
+  CHECK(same.max_observation_age_s == limits.max_observation_age_s);
+}

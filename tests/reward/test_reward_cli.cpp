@@ -10,6 +10,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -63,7 +65,9 @@ std::string write(const std::string& name, const PointTracksd& tracks) {
   const auto file = dir() / name;
   fs::remove(hudor::tracking::visibility_path(file));
   hudor::tracking::write_tracks(file, tracks, hudor::tracking::npy::DType::float64);
-  return "\"" + file.string() + "\"";
+  std::string quoted = "\"";
+  quoted += file.string();
+  return quoted + "\"";
 }
 
 Eigen::VectorXd library_rewards(const PointTracksd& human, const PointTracksd& robot,
@@ -122,12 +126,14 @@ TEST_CASE("hudor-reward uses the visibility file beside the tracks") {
 TEST_CASE("hudor-reward refuses bad arguments with exit 2 and one line") {
   const auto h = write("h.npy", moving(4, 1.0));
   for (const auto& [arguments, expected] : std::initializer_list<std::pair<std::string, std::string>>{
-           {"--robot " + h, "--human H.npy is required"},
-           {"--human " + h, "--robot R.npy is required"},
-           {"--human " + h + " --robot " + h + " --last", "--last expects a value"},
-           {"--human " + h + " --robot " + h + " --last x", "--last expects a positive integer, got 'x'"},
-           {"--human " + h + " --robot " + h + " --align dtw", "--align expects truncate or resample, got 'dtw'"},
-           {"--human " + h + " --robot " + h + " --frobnicate", "unknown argument '--frobnicate'"}}) {
+           {"--robot " + h, "--human is required"},
+           {"--human " + h, "--robot is required"},
+           {"--human " + h + " --robot " + h + " --last", "option --last needs a value"},
+           {"--human " + h + " --robot " + h + " --last x", "--last 'x' is not an integer in [1, 100000]"},
+           {"--human " + h + " --robot " + h + " --last 1000000", "--last '1000000' is not an integer in [1, 100000]"},
+           {"--human " + h + " --robot " + h + " --image-size 100000,5", "W is not an integer in [1, 65536]"},
+           {"--human " + h + " --robot " + h + " --align dtw", "--align 'dtw' is not one of truncate, resample"},
+           {"--human " + h + " --robot " + h + " --frobnicate", "unknown option '--frobnicate'"}}) {
     const auto r = run(arguments);
     CHECK(r.status == 2);
     CHECK_THAT(r.output, Catch::Contains(expected));
@@ -178,4 +184,55 @@ TEST_CASE("hudor-reward names every unknown frame, and --unknown hold scores eac
   // Held: frame 2 scores frame 1's motion against the human's frame 2.
   CHECK(library(2) != library(1));
   CHECK(run("--human " + human + " --robot " + robot_file + " --unknown guess").status == 2);
+}
+
+TEST_CASE("hudor-reward refuses a folder given as a tracks file with one line naming it, never an abort") {
+  const fs::path folder = dir() / "tracks_folder";
+  fs::create_directories(folder);
+  const std::string quoted = std::string("\"") + folder.string() + "\"";
+  const auto r = run(std::string("--human ") + quoted + " --robot " + quoted);
+  CHECK(r.status == 1);  // issue 14: std::ios_base::failure aborted it (exit 134)
+  CHECK_THAT(r.output, Catch::Contains(folder.string()) && Catch::Contains("directory"));
+  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+}
+
+TEST_CASE("hudor-reward refuses a finite but huge coordinate instead of printing -inf") {
+  auto robot = moving(5, 4.0);
+  robot.point(3, 0) << 1e300, 1e300;  // finite, but its motion overflows
+  const auto r = run(std::string("--human ") + write("h.npy", moving(5, 4.0)) + " --robot " + write("r.npy", robot) + " --json");
+  CHECK(r.status == 1);  // issue 14: "-inf" and invalid JSON with exit 0
+  CHECK_THAT(r.output, Catch::Contains("r.npy") && Catch::Contains("not finite"));
+  CHECK(r.output.find("\"rewards\"") == std::string::npos);
+  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+}
+
+TEST_CASE("hudor-reward refuses a truncate alignment that would compare one robot frame with 49 human frames") {
+  const std::string files = std::string("--human ") + write("h.npy", moving(49, 4.0)) + " --robot " + write("r.npy", moving(1, 4.0));
+  const auto r = run(files + " --align truncate");
+  CHECK(r.status == 1);  // issue 14: a perfect 0 and no warning
+  CHECK_THAT(r.output, Catch::Contains("1 frame") && Catch::Contains("resample"));
+  // Resampling compares the whole trajectories.
+  CHECK(run(files + " --align resample").status == 0);
+}
+
+TEST_CASE("hudor-reward warns on stderr when truncation drops frames, and its JSON stays valid") {
+  std::string command = std::string("\"") + HUDOR_REWARD_CLI + "\" --human ";
+  command += write("h.npy", moving(49, 4.0));
+  command += " --robot ";
+  command += write("r.npy", moving(30, 4.0));
+  command += " --json";
+  const fs::path err = dir() / "stderr.txt";
+  command += " 2> \"";
+  command += err.string();
+  command += "\"";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string out;
+  std::array<char, 4096> buffer{};
+  while (const auto n = std::fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+  CHECK(WEXITSTATUS(pclose(pipe)) == 0);
+  CHECK(nlohmann::json::parse(out).at("rewards").size() == 30);
+  std::ifstream in(err);
+  const std::string warning((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK_THAT(warning, Catch::Contains("warning") && Catch::Contains("first 30 frames") && Catch::Contains("49"));
 }

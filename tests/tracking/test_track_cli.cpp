@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -183,5 +184,23 @@ TEST_CASE("hudor-track --tracker redetect lists the robot video's unknown frames
   CHECK(unknown == count);
   CHECK(count >= 5);  // the card edge-on in the hand at the end of the video
   for (int t = 0; t < 15; ++t) CHECK(tracks.visible.row(t).count() > 0);  // the slide is followed
+}
+
+TEST_CASE("hudor-track bounds its size arguments, the bound in the message, before any work", "[tracking][cli]") {
+  // Issue 14: --grid 30000 took 9.5 GB and --grid 100000 ended in std::bad_alloc.
+  for (const auto& [arguments, bound] : {std::pair<std::string, std::string>{"--grid 30000", "[2, 500]"}, {"--grid 100000", "[2, 500]"},
+                                         {"--points 1000000", "[1, 10000]"}, {"--rate 1e9", "at most 1000"}}) {
+    const Outcome outcome = track("--video v.mp4 --hsv 0,1,2:3,4,5 " + arguments + " --out " + quoted(scratch() / "t.npy"));
+    INFO(arguments << ": " << outcome.output);
+    CHECK(outcome.exit_code == 2);
+    check_one_line_error(outcome, bound);
+  }
+}
+
+TEST_CASE("hudor-track refuses an output below a regular file with one line naming it", "[tracking][cli]") {
+  std::ofstream(scratch() / "plain") << "x";
+  const Outcome outcome = track("--video v.mp4 --hsv 0,1,2:3,4,5 --out " + quoted(scratch() / "plain" / "t.npy"));
+  CHECK(outcome.exit_code == 1);
+  check_one_line_error(outcome, "is a file, not a folder");
   fs::remove_all(scratch());
 }

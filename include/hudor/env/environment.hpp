@@ -111,6 +111,12 @@ concept Environment =
       { cenv.time_s() } -> std::convertible_to<double>;  // the clock stamps are on
     };
 
+/// An environment that puts the robot at q_home without moving it through space (a simulator that
+/// sets its state, a recording that rewinds) declares `static constexpr bool resets_instantly = true`.
+/// Any other, a real robot's driver above all, is moved home by SafetyLayer::reset command by command.
+template <class Env>
+concept ResetsInstantly = requires { requires Env::resets_instantly; };
+
 /// The robot's measured state built from q: stamps it and evaluates the model's FK.
 template <RobotModel Robot, class Derived>
 [[nodiscard]] RobotObservation<Robot> make_observation(double stamp_s, const Eigen::MatrixBase<Derived>& q) {

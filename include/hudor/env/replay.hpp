@@ -52,6 +52,7 @@ template <Environment Env>
 class SessionRecorder {
  public:
   using Robot = typename Env::Robot;
+  static constexpr bool resets_instantly = ResetsInstantly<Env>;
 
   explicit SessionRecorder(Env& env) : env_(env) { start(); }
 
@@ -113,6 +114,7 @@ template <RobotModel RobotT>
 class ReplayEnvironment {
  public:
   using Robot = RobotT;
+  static constexpr bool resets_instantly = true;  // a recording rewinds, it does not move
   /// Stamps within this of the clock count as reached (absorbs clock summation rounding).
   static constexpr double stamp_tolerance_s = 1e-9;
 

@@ -6,6 +6,7 @@
 // forwarded: the robot is held at the last forwarded target. Limits are never clamped silently:
 // clamping happens only under LimitPolicy::clamp, and the report says so and what was clamped.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -210,8 +211,13 @@ void check_command(const SafetyLimits<Robot>& limits, const Eigen::MatrixBase<De
   }
 }
 
+/// The fraction of each joint's velocity limit at which SafetyLayer::reset paces the motion home
+/// (the ROS bridge's own reset pace, RosEnvironmentOptions::reset_velocity_scale).
+inline constexpr double k_reset_velocity_fraction = 0.2;
+
 /// Wraps an Environment (by reference) and models Environment itself: send_joint_targets() checks
 /// each command and forwards it, its clamped version, or the hold target (the last forwarded one).
+/// The wrapped environment is reachable only read-only (inner()): every motion passes the checks.
 template <Environment Env>
 class SafetyLayer {
  public:
@@ -223,16 +229,16 @@ class SafetyLayer {
     hold_target_ = env_.observe().q;
   }
 
-  /// Resets the scene; refuses (throws SafetyError) a q_home that is non-finite or out of limits.
+  /// Resets the scene to state, checking q_home like any command: refuses (throws SafetyError
+  /// naming the joint, tip or step) a q_home that is non-finite, outside the joint limits or whose
+  /// fingertips leave the workspace box. Unless Env resets instantly, the robot is first moved from
+  /// its measured configuration to q_home along a straight line in joint space at
+  /// k_reset_velocity_fraction of its velocity limits, every step through send_joint_targets (the
+  /// watchdog included); a refused step stops the motion there and throws. Then env.reset(state)
+  /// places the objects (the robot is already home).
   RobotObservation<Robot> reset(const ResetState<Robot>& state) {
-    for (int i = 0; i < Robot::dof; ++i) {
-      if (!std::isfinite(state.q_home[i]) || state.q_home[i] < limits_.lower[i] || state.q_home[i] > limits_.upper[i]) {
-        std::ostringstream out;
-        out << "SafetyLayer::reset: q_home of joint " << Robot::joint_names[static_cast<std::size_t>(i)] << " = "
-            << state.q_home[i] << " is outside [" << limits_.lower[i] << ", " << limits_.upper[i] << "]";
-        throw SafetyError(out.str());
-      }
-    }
+    check_home(state.q_home);
+    if constexpr (!ResetsInstantly<Env>) move_home(state.q_home);
     RobotObservation<Robot> obs = env_.reset(state);
     hold_target_ = obs.q;
     return obs;
@@ -273,9 +279,36 @@ class SafetyLayer {
   [[nodiscard]] long num_forwarded() const { return counts_[0]; }
   [[nodiscard]] long num_clamped() const { return counts_[1]; }
   [[nodiscard]] long num_refused() const { return counts_[2]; }
-  [[nodiscard]] Env& inner() { return env_; }
+  /// The wrapped environment, read-only: commands reach it only through this layer.
+  [[nodiscard]] const Env& inner() const { return env_; }
 
  private:
+  void check_home(const Configuration<Robot>& q_home) const {
+    SafetyLimits<Robot> strict = limits_;
+    strict.policy = LimitPolicy::refuse;  // home is never clamped
+    Report report;
+    check_command(strict, q_home, q_home, report);  // from itself: no velocity term
+    if (report.refused()) throw SafetyError("SafetyLayer::reset: q_home is " + report.describe());
+  }
+
+  void move_home(const Configuration<Robot>& q_home) {
+    const Configuration<Robot> start = env_.observe().q;
+    hold_target_ = start;
+    const Configuration<Robot> delta = q_home - start;
+    const Configuration<Robot> max_step = k_reset_velocity_fraction * limits_.max_velocity * limits_.control_period_s;
+    const double ratio = delta.cwiseAbs().cwiseQuotient(max_step).maxCoeff();
+    if (!std::isfinite(ratio))
+      throw SafetyError("SafetyLayer::reset: the measured configuration is not finite; the robot cannot be moved home");
+    const long periods = std::max(1L, static_cast<long>(std::ceil(ratio)));
+    for (long k = 1; k <= periods; ++k) {
+      const Configuration<Robot> target = k == periods ? q_home : Configuration<Robot>(start + delta * (static_cast<double>(k) / static_cast<double>(periods)));
+      const Report& report = send_joint_targets(target);
+      if (report.refused())
+        throw SafetyError("SafetyLayer::reset: step " + std::to_string(k) + " of " + std::to_string(periods) + " of the motion home was " +
+                          report.describe());
+    }
+  }
+
   Env& env_;
   SafetyLimits<Robot> limits_;
   Configuration<Robot> hold_target_;

@@ -10,9 +10,11 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 
+#include "hudor/core/files.hpp"
 #include "hudor/env/replay.hpp"
 
 namespace hudor::env {
@@ -27,8 +29,11 @@ inline void write_ppm(const std::filesystem::path& file, const RgbImage& img) {
 
 /// Reads a binary 8-bit PPM (P6); throws EnvError naming the file and what is wrong.
 [[nodiscard]] inline RgbImage read_ppm(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw EnvError(file.string() + ": is a directory, not an image");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw EnvError(file.string() + ": cannot open");
+  const auto file_bytes = std::filesystem::file_size(file, ec);
   std::string magic;
   int w = 0;
   int h = 0;
@@ -37,6 +42,8 @@ inline void write_ppm(const std::filesystem::path& file, const RgbImage& img) {
   if (magic != "P6") throw EnvError(file.string() + ": magic '" + magic + "' is not P6");
   if (!in || w <= 0 || h <= 0) throw EnvError(file.string() + ": bad size " + std::to_string(w) + "x" + std::to_string(h));
   if (maxval != 255) throw EnvError(file.string() + ": maxval " + std::to_string(maxval) + " is not 255");
+  if (ec || static_cast<std::uintmax_t>(w) * static_cast<std::uintmax_t>(h) * 3 > file_bytes)
+    throw EnvError(file.string() + ": size " + std::to_string(w) + "x" + std::to_string(h) + " is more than the file holds");
   in.get();
   RgbImage img(w, h);
   in.read(reinterpret_cast<char*>(img.data.data()), static_cast<std::streamsize>(img.data.size()));
@@ -133,9 +140,7 @@ void save_session(const std::filesystem::path& dir, const RecordedSession<Robot>
     frames.push_back({{"t", session.frames[i].stamp_s}, {"file", name}});
   }
   j["frames"] = frames;
-  std::ofstream out(dir / "session.json");
-  out << j.dump(1) << "\n";
-  if (!out) throw EnvError((dir / "session.json").string() + ": cannot write");
+  write_file_atomically<EnvError>(dir / "session.json", j.dump(1) + "\n");  // written last: a complete session or none
 }
 
 /// Loads a session saved by save_session() for the same robot; validates it.
@@ -143,11 +148,13 @@ template <RobotModel Robot>
 [[nodiscard]] RecordedSession<Robot> load_session(const std::filesystem::path& dir) {
   using internal::field;
   const std::string file = (dir / "session.json").string();
-  std::ifstream in(file);
-  if (!in) throw EnvError(file + ": cannot open");
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw EnvError(file + ": is a directory, not a session file");
+  if (!std::ifstream(file)) throw EnvError(file + ": cannot open");
+  const std::string text = read_file<EnvError>(file);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw EnvError(file + ": not valid JSON (" + e.what() + ")");
   }

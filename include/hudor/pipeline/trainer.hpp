@@ -1,15 +1,13 @@
 #pragma once
 // The learning side of HuDOR's online residual RL: after each rollout the episode's frames and
 // object tracks are scored against the human reference (EpisodeRewarder), the rewards go to the
-// residual policy's learner, and the run is logged (CSV, one row an episode) and checkpointed
-// (policy, learner, replay buffer, exploration state and the reward scale, in one atomically
-// written file), so that --resume continues a run exactly where its last checkpoint left it.
+// residual policy's learner, and the run is checkpointed (policy, learner, replay buffer,
+// exploration state and the reward scale, in one atomically written file), so that --resume
+// continues a run exactly where its last checkpoint left it. Its logs are experiment/run_log.hpp.
 
 #include <chrono>
-#include <cstdlib>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -37,79 +35,6 @@ struct EpisodeSummary {
   double reward_s = 0, learning_s = 0, episode_s = 0;
   double critic_loss = 0, actor_loss = 0;
   std::int64_t global_step = 0;
-};
-
-inline constexpr const char* k_training_log_header =
-    "episode,reward,raw_reward,success,measure,steps,ik_not_converged,refused,physics_s,render_s,tracking_s,ik_s,policy_s,"
-    "reward_s,learning_s,episode_s,critic_loss,actor_loss,global_step";
-
-/// The data rows of a run's CSV file whose first field (the episode) is at most keep: what a resumed
-/// run keeps of a log written after its last checkpoint. Throws PipelineError naming the file and
-/// the line when the header is not `header` or an episode is not an integer >= min_episode.
-[[nodiscard]] inline std::vector<std::string> episode_rows_up_to(const std::filesystem::path& path, const std::string& header, int keep,
-                                                                 int min_episode) {
-  std::ifstream in(path);
-  if (!in) throw PipelineError(path.string() + ": cannot read the log of the run to resume");
-  std::string line;
-  std::getline(in, line);
-  if (line != header) throw PipelineError(path.string() + ": line 1 is not the header '" + header + "'");
-  std::vector<std::string> kept;
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    const std::string field = line.substr(0, line.find(','));
-    char* end = nullptr;
-    const long episode = std::strtol(field.c_str(), &end, 10);
-    if (field.empty() || *end != '\0' || episode < min_episode)
-      throw PipelineError(path.string() + ": line " + std::to_string(number) + ": field 'episode' = '" + field + "'");
-    if (episode <= keep) kept.push_back(line);
-  }
-  return kept;
-}
-
-/// The CSV log of a training run. Opening it for a resumed run keeps the rows up to the
-/// checkpoint's episode and drops any later ones (written after the last checkpoint).
-class TrainingLog {
- public:
-  TrainingLog(const std::filesystem::path& path, int keep_episodes) : path_(path) {
-    std::vector<std::string> kept;
-    if (keep_episodes > 0) {
-      kept = episode_rows_up_to(path, k_training_log_header, keep_episodes, 1);
-      if (static_cast<int>(kept.size()) != keep_episodes)
-        throw PipelineError(path.string() + ": holds " + std::to_string(kept.size()) + " episodes, the checkpoint " + std::to_string(keep_episodes));
-    }
-    out_.open(path, std::ios::trunc);
-    if (!out_) throw PipelineError(path.string() + ": cannot write");
-    out_ << k_training_log_header << "\n";
-    for (const std::string& l : kept) {
-      out_ << l << "\n";
-      const std::size_t a = l.find(',') + 1, b = l.find(',', a);  // field 2: the reward
-      char* end = nullptr;
-      const std::string field = l.substr(a, b == std::string::npos ? std::string::npos : b - a);
-      kept_rewards_.push_back(std::strtod(field.c_str(), &end));
-      if (field.empty() || *end != '\0')
-        throw PipelineError(path.string() + ": episode " + std::to_string(kept_rewards_.size()) + ": field 'reward' = '" + field + "'");
-    }
-    out_.flush();
-  }
-
-  /// The training rewards of the episodes kept from the log of a resumed run (9 digits).
-  [[nodiscard]] const std::vector<double>& kept_rewards() const { return kept_rewards_; }
-
-  void append(const EpisodeSummary& s) {
-    out_ << s.episode << ',' << std::setprecision(9) << s.reward << ',' << s.raw_reward << ',' << (s.success ? 1 : 0) << ',' << s.measure
-         << ',' << s.steps << ',' << s.ik_not_converged << ',' << s.refused << ',' << std::setprecision(5) << s.times.physics_s << ','
-         << s.times.render_s << ',' << s.times.tracking_s << ',' << s.times.ik_s << ',' << s.times.policy_s << ',' << s.reward_s << ','
-         << s.learning_s << ',' << s.episode_s << ',' << std::setprecision(6) << s.critic_loss << ',' << s.actor_loss << ','
-         << s.global_step << "\n";
-    out_.flush();
-    if (!out_) throw PipelineError(path_.string() + ": write failed");
-  }
-
- private:
-  std::filesystem::path path_;
-  std::ofstream out_;
-  std::vector<double> kept_rewards_;
 };
 
 /// "1m05s" style durations for progress lines.

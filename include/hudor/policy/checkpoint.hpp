@@ -9,11 +9,7 @@
 // The reader checks magic, version, size and checksum before it parses anything, then checks
 // every field's name and size, so a refused file names the file and the field.
 
-#include <unistd.h>
-#include <fcntl.h>
-
 #include <bit>
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -24,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "hudor/core/files.hpp"
 #include "hudor/policy/error.hpp"
 #include "hudor/policy/rng.hpp"
 
@@ -98,38 +95,7 @@ class CheckpointWriter {
     file.append(reinterpret_cast<const char*>(&sum), sizeof(sum));
     file.append(payload_);
 
-    const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
-    const auto fail = [&](const std::string& what) {
-      const int err = errno;
-      ::unlink(tmp.c_str());
-      return PolicyError("checkpoint '" + path.string() + "': " + what + ": " + std::strerror(err));
-    };
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throw fail("cannot create temporary file '" + tmp.string() + "'");
-    std::size_t done = 0;
-    while (done < file.size()) {
-      const ssize_t n = ::write(fd, file.data() + done, file.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        ::close(fd);
-        throw fail("write to '" + tmp.string() + "' failed");
-      }
-      done += static_cast<std::size_t>(n);
-    }
-    if (::fsync(fd) != 0) {
-      ::close(fd);
-      throw fail("fsync of '" + tmp.string() + "' failed");
-    }
-    if (::close(fd) != 0) throw fail("close of '" + tmp.string() + "' failed");
-    if (::rename(tmp.c_str(), path.c_str()) != 0) throw fail("rename of '" + tmp.string() + "' failed");
-    // Make the rename itself durable.
-    std::filesystem::path dir = path.parent_path();
-    if (dir.empty()) dir = ".";
-    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dfd >= 0) {
-      ::fsync(dfd);
-      ::close(dfd);
-    }
+    write_file_atomically<PolicyError>(path, file);
   }
 
  private:
@@ -145,9 +111,10 @@ class CheckpointReader {
  public:
   /// Reads and verifies the whole file (magic, version, size, checksum).
   explicit CheckpointReader(const std::filesystem::path& path) : path_(path.string()) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw error("file", "cannot be opened");
-    std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw error("file", "is a directory");
+    if (!std::ifstream(path, std::ios::binary)) throw error("file", "cannot be opened");
+    const std::string file = read_file<PolicyError>(path);
     if (file.size() < k_checkpoint_header_bytes)
       throw error("header", "truncated: " + std::to_string(file.size()) + " bytes, the header alone needs " +
                                 std::to_string(k_checkpoint_header_bytes));
@@ -206,6 +173,10 @@ class CheckpointReader {
       throw error(name, "has shape " + std::to_string(shape[0]) + " x " + std::to_string(shape[1]) + ", expected " +
                             (rows >= 0 ? std::to_string(rows) : std::string("any")) + " x " +
                             (cols >= 0 ? std::to_string(cols) : std::string("any")));
+    // A corrupt shape must not size an allocation: the coefficients have to fit in what is left.
+    const std::uint64_t scalars_left = (payload_.size() - pos_) / sizeof(typename Derived::Scalar);
+    if (shape[0] > 0 && static_cast<std::uint64_t>(shape[1]) > scalars_left / static_cast<std::uint64_t>(shape[0]))
+      throw error(name, "has shape " + std::to_string(shape[0]) + " x " + std::to_string(shape[1]) + ", more coefficients than the file holds");
     m.resize(shape[0], shape[1]);
     bytes(name, m.data(), sizeof(typename Derived::Scalar) * static_cast<std::size_t>(m.size()));
   }
@@ -241,7 +212,7 @@ class CheckpointReader {
     need(name, len);
     const std::string_view found(payload_.data() + pos_, len);
     pos_ += len;
-    if (found != name) throw error(name, "expected, found field '" + std::string(found) + "'");
+    if (found != name) throw error(name, "expected, found field '" + printable(found) + "'");
     std::uint64_t size = 0;
     need(name, sizeof(size));
     std::memcpy(&size, payload_.data() + pos_, sizeof(size));

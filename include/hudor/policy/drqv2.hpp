@@ -314,7 +314,7 @@ class DrqV2 {
   /// load_checkpoint() loads into a copy and only commits on success.
   void load(CheckpointReader& r, const std::string& name) {
     const std::string k = r.text(name + ".kind");
-    if (k != kind()) throw r.error(name + ".kind", "is '" + k + "', expected '" + kind() + "'");
+    if (k != kind()) throw r.error(name + ".kind", "is '" + printable(k) + "', expected '" + kind() + "'");
     r.expect(name + ".obs_dim", static_cast<std::int64_t>(config_.obs_dim));
     r.expect(name + ".action_dim", static_cast<std::int64_t>(config_.action_dim));
     r.expect(name + ".num_hidden", static_cast<std::int64_t>(config_.hidden.size()));

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "hudor/core/files.hpp"
 #include "hudor/retarget/alignment.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/retarget/demonstration.hpp"
@@ -115,11 +116,7 @@ void write_joint_trajectory_csv(const std::filesystem::path& file, const Retarge
     field(f.velocity_enforced ? "1" : "0");
     out += '\n';
   }
-  std::ofstream stream(file, std::ios::binary);
-  if (!stream) throw RetargetError(file.string() + ": cannot open for writing");
-  stream << out;
-  stream.close();
-  if (!stream) throw RetargetError(file.string() + ": write failed");
+  write_file_atomically<RetargetError>(file, out);  // a kill leaves the old file or the new one
 }
 
 }  // namespace hudor::retarget

@@ -6,8 +6,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -16,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hudor/core/files.hpp"
 #include "hudor/retarget/error.hpp"
 
 namespace hudor::retarget::detail {
@@ -93,6 +96,8 @@ inline std::vector<std::string> split_csv_line(std::string_view line) {
 }
 
 inline CsvTable read_csv(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) fail(file, "is a directory, not a file");
   std::ifstream in(file);
   if (!in) fail(file, "cannot open the file (missing or unreadable)");
   CsvTable table;
@@ -124,19 +129,17 @@ inline CsvTable read_csv(const std::filesystem::path& file) {
 }
 
 inline void write_text_file(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) fail(file, "cannot open the file for writing");
-  out << text;
-  out.flush();
-  if (!out) fail(file, "write failed");
+  write_file_atomically<RetargetError>(file, text);  // a kill leaves the old file or the new one
 }
 
 inline nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) fail(file, "cannot open the file (missing or unreadable)");
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) fail(file, "is a directory, not a file");
+  if (!std::ifstream(file)) fail(file, "cannot open the file (missing or unreadable)");
+  const std::string text = read_file<RetargetError>(file);
   try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
     fail(file, std::string("invalid JSON: ") + e.what());
   }
 }
@@ -172,6 +175,10 @@ struct JsonReader {
     const nlohmann::json& value = field(object, path, key);
     const std::string full = path.empty() ? std::string(key) : path + "." + std::string(key);
     if (!value.is_number_integer()) fail(file, "field '" + full + "': expected an integer, got " + json_value_text(value));
+    const bool fits = value.is_number_unsigned() ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                                                 : value.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                                                       value.get<std::int64_t>() <= std::numeric_limits<int>::max();
+    if (!fits) fail(file, "field '" + full + "': value " + json_value_text(value) + " is out of range");
     return value.get<int>();
   }
 

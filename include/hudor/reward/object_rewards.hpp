@@ -118,16 +118,39 @@ void validate_reward_inputs(const Eigen::MatrixBase<DerivedH>& human_motion,
     throw RewardError("reward options: field 'axis_weights': must be finite and non-negative");
 }
 
-/// Per-frame rewards; throws RewardError on invalid motions or options.
+/// Per-frame rewards; throws RewardError (what names the comparison) on invalid motions or options,
+/// on a truncation that would compare a single frame of a longer trajectory (always a reward of 0:
+/// no motion to compare), and on a reward that is not finite (motions too large to compare).
 template <class DerivedH, class DerivedR>
 [[nodiscard]] Eigen::Matrix<typename DerivedR::Scalar, Eigen::Dynamic, 1> object_rewards(
     const Eigen::MatrixBase<DerivedH>& human_motion, const Eigen::MatrixBase<DerivedR>& robot_motion,
-    const RewardOptions& options = {}) {
-  validate_reward_inputs(human_motion, robot_motion, options);
-  Eigen::Matrix<typename DerivedR::Scalar, Eigen::Dynamic, 1> rewards(
-      reward_length(static_cast<int>(human_motion.cols()), static_cast<int>(robot_motion.cols()), options.alignment));
+    const RewardOptions& options = {}, const std::string& what = "object rewards") {
+  try {
+    validate_reward_inputs(human_motion, robot_motion, options);
+  } catch (const RewardError& e) {
+    throw RewardError(what + ": " + e.what());
+  }
+  const int human_frames = static_cast<int>(human_motion.cols()), robot_frames = static_cast<int>(robot_motion.cols());
+  const int length = reward_length(human_frames, robot_frames, options.alignment);
+  if (options.alignment == Alignment::truncate && length < 2 && std::max(human_frames, robot_frames) > length)
+    throw RewardError(what + ": truncate alignment would compare " + std::to_string(length) + " frame of the human's " +
+                      std::to_string(human_frames) + " and the robot's " + std::to_string(robot_frames) +
+                      ": a single frame has no motion and always scores 0 (use resample)");
+  Eigen::Matrix<typename DerivedR::Scalar, Eigen::Dynamic, 1> rewards(length);
   object_rewards(human_motion, robot_motion, options, rewards);
+  for (Eigen::Index t = 0; t < rewards.size(); ++t)
+    if (!std::isfinite(rewards(t)))
+      throw RewardError(what + ": the reward of frame " + std::to_string(t) + " is " + std::to_string(static_cast<double>(rewards(t))) +
+                        " (not finite): the object motions are too large to compare (are the coordinates pixels?)");
   return rewards;
+}
+
+/// The sum of per-frame rewards; throws RewardError (naming what) when it is not finite.
+template <class Derived>
+[[nodiscard]] double checked_total(const Eigen::MatrixBase<Derived>& rewards, const std::string& what) {
+  const double total = static_cast<double>(rewards.sum());
+  if (!std::isfinite(total)) throw RewardError(what + ": the total reward " + std::to_string(total) + " is not finite");
+  return total;
 }
 
 /// Preallocated buffers for episode_rewards: one per thread, sized for the longest episode.

@@ -57,6 +57,7 @@ template <RobotModel RobotT>
 class MujocoEnvironment {
  public:
   using Robot = RobotT;
+  static constexpr bool resets_instantly = true;  // reset() sets the simulator state
 
   /// Builds the scene (throws SimError if the URDF, a joint or the camera is missing).
   MujocoEnvironment(const MujocoEnvOptions& options, const SceneContent& content)

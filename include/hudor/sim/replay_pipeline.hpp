@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hudor/collision/table.hpp"
+#include "hudor/core/files.hpp"
 #include "hudor/collision/table_clearance_ik.hpp"
 #include "hudor/env/safety.hpp"
 #include "hudor/retarget/ik_demonstration.hpp"
@@ -32,10 +33,9 @@ namespace hudor::sim {
 [[nodiscard]] inline std::optional<std::vector<env::ObjectPose>> load_initial_objects(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file)) return std::nullopt;
   const auto fail = [&](const std::string& what) -> void { throw SimError(file.string() + ": " + what); };
-  std::ifstream in(file);
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(read_file<SimError>(file));
   } catch (const nlohmann::json::exception& e) {
     fail(std::string("not valid JSON (") + e.what() + ")");
   }
@@ -146,7 +146,7 @@ template <RobotModel Robot>
   if (trajectory.empty()) throw SimError("replay_open_loop: empty trajectory");
   ReplayOutcome out;
   safety.reset({q_home, objects});
-  MujocoEnvironment<Robot>& env = safety.inner();
+  const MujocoEnvironment<Robot>& env = safety.inner();
   out.trace.push_back(task.observe(env.scene()));
   const auto send = [&](const Configuration<Robot>& q) {
     const auto& report = safety.send_joint_targets(q);

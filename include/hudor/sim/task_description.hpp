@@ -9,6 +9,9 @@
 // x [x, y, z].
 
 #include <array>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +21,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "hudor/core/files.hpp"
 #include "hudor/sim/error.hpp"
 
 namespace hudor::sim {
@@ -67,6 +71,13 @@ T task_field(const nlohmann::json& j, const std::string& path, const std::string
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // A fraction or an out-of-range integer is refused, not converted (the conversion is undefined).
+    const bool fits = (node->is_number_unsigned() && node->template get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())) ||
+                      (node->is_number_integer() && !node->is_number_unsigned() && node->template get<std::int64_t>() >= std::numeric_limits<T>::min() &&
+                       node->template get<std::int64_t>() <= std::numeric_limits<T>::max());
+    if (!fits) throw SimError(file + ": field '" + path + "' = " + node->dump() + " is not an integer in range");
+  }
   try {
     return node->get<T>();
   } catch (const nlohmann::json::exception&) {
@@ -91,11 +102,13 @@ Eigen::Matrix<double, N, 1> task_vector(const nlohmann::json& j, const std::stri
   using internal::task_field;
   using internal::task_vector;
   const std::string file = path.string();
-  std::ifstream in(path);
-  if (!in) throw SimError(file + ": cannot open");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw SimError(file + ": is a directory, not a task file");
+  if (!std::ifstream(path)) throw SimError(file + ": cannot open");
+  const std::string text = read_file<SimError>(path);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw SimError(file + ": not valid JSON (" + e.what() + ")");
   }
@@ -117,22 +130,25 @@ Eigen::Matrix<double, N, 1> task_vector(const nlohmann::json& j, const std::stri
     throw SimError(file + ": field 'object.surface_height_m' = " + std::to_string(d.object_surface_height_m) +
                    " is not a finite height >= 0");
   d.residual_limit_m = task_field<double>(j, "exploration.residual_limit_m", file);
-  if (!(d.residual_limit_m > 0.0))
-    throw SimError(file + ": field 'exploration.residual_limit_m' = " + std::to_string(d.residual_limit_m) + " is not positive");
+  if (!(d.residual_limit_m > 0.0) || !std::isfinite(d.residual_limit_m))
+    throw SimError(file + ": field 'exploration.residual_limit_m' = " + std::to_string(d.residual_limit_m) + " is not a finite positive length");
   d.exploration_mask = task_vector<12>(j, "exploration.offset_mask", file);
   for (int i = 0; i < 12; ++i)
     if (d.exploration_mask[i] != 0.0 && d.exploration_mask[i] != 1.0)
       throw SimError(file + ": field 'exploration.offset_mask' entry " + std::to_string(i) + " is not 0 or 1");
   d.reward_rotation = task_field<bool>(j, "reward.rotation", file);
   d.reward_last_frames = task_field<int>(j, "reward.last_frames", file);
+  if (d.reward_last_frames < 0) throw SimError(file + ": field 'reward.last_frames' = " + std::to_string(d.reward_last_frames) + " is negative");
   d.reward_alignment = task_field<std::string>(j, "reward.alignment", file);
   if (d.reward_alignment != "truncate" && d.reward_alignment != "resample")
     throw SimError(file + ": field 'reward.alignment' = '" + d.reward_alignment + "' is not truncate or resample");
   d.reward_axis_importance = task_field<bool>(j, "reward.axis_importance", file);
   d.control_rate_hz = task_field<double>(j, "episode.control_rate_hz", file);
   d.max_episode_steps = task_field<int>(j, "episode.max_steps", file);
-  if (!(d.control_rate_hz > 0.0) || d.max_episode_steps <= 0)
-    throw SimError(file + ": field 'episode' has a non-positive rate or length");
+  // Beyond these bounds an episode would not fit in memory or time (a rate is a step count per second).
+  if (!(d.control_rate_hz > 0.0) || !(d.control_rate_hz <= 1000.0) || d.max_episode_steps <= 0 || d.max_episode_steps > 100000)
+    throw SimError(file + ": field 'episode': control_rate_hz = " + std::to_string(d.control_rate_hz) + " must be in (0, 1000] and max_steps = " +
+                   std::to_string(d.max_episode_steps) + " in [1, 100000]");
   d.success_measure = task_field<std::string>(j, "success.measure", file);
   d.success_unit = task_field<std::string>(j, "success.unit", file);
   d.success_threshold = task_field<double>(j, "success.threshold", file);
@@ -140,6 +156,11 @@ Eigen::Matrix<double, N, 1> task_vector(const nlohmann::json& j, const std::stri
   d.area_size_m = task_vector<2>(j, "initial_object_area.size_cm", file) / 100.0;
   if (!(d.area_size_m.minCoeff() >= 0.0)) throw SimError(file + ": field 'initial_object_area.size_cm' is negative");
   d.demo_duration_s = task_field<double>(j, "demonstration.duration_s", file);
+  // Every number is finite (a JSON number too large for a double reads as infinity).
+  const Eigen::VectorXd numbers =
+      (Eigen::VectorXd(9) << d.object_rgb, d.success_threshold, d.area_centre_m, d.area_size_m, d.demo_duration_s).finished();
+  if (!numbers.allFinite())
+    throw SimError(file + ": a field of object.rgb, success.threshold, initial_object_area or demonstration.duration_s is not finite");
   return d;
 }
 

@@ -105,7 +105,7 @@ class TaskSession {
   [[nodiscard]] const std::vector<Eigen::Vector2d>& human_centroids_px() const { return human_centroids_px_; }
   /// Where the demonstration's object was seen in the video's first frame (world, m, on its surface plane).
   [[nodiscard]] const Eigen::Vector3d& demo_object_location() const { return demo_location_; }
-  [[nodiscard]] MujocoEnvironment<Robot>& environment() { return *env_; }
+  [[nodiscard]] const MujocoEnvironment<Robot>& environment() const { return *env_; }
   [[nodiscard]] env::SafetyLayer<MujocoEnvironment<Robot>>& safety() { return *safety_; }
   /// The rollouts' IK for objects at `objects`: fingertip targets with the hand's links kept off
   /// the task's support surface (replay_ik).
@@ -184,14 +184,15 @@ class TaskSession {
     plan.correction_m = correction_m;
     pipeline::ObjectObserver<Tracker> observer(make_tracker(), observer_options_, steps());
     out.rollout = pipeline::run_rollout(*safety_, plan, ik(objects), observer, policy, mode,
-                                        [&](MujocoEnvironment<Robot>& env) { out.trace.push_back(task_->observe(env.scene())); }, what);
+                                        [&](const MujocoEnvironment<Robot>& env) { out.trace.push_back(task_->observe(env.scene())); }, what);
     out.result = task_->success(out.trace);
     return out;
   }
 
-  /// The safety limits every command passes: the model's joint and velocity limits, and a
-  /// fingertip workspace box (robot base frame) whose floor keeps every fingertip target at most
-  /// 2 cm into the table; its sides and top only bound the scene (the home pose points up).
+  /// The safety limits every command passes (replay, training and evaluation alike): the model's
+  /// joint and velocity limits, a fingertip workspace box (robot base frame) whose floor keeps every
+  /// fingertip target at most 2 cm into the table (its sides and top only bound the scene: the home
+  /// pose points up), and the watchdog: an observation older than one control period is stale.
   [[nodiscard]] static env::SafetyLimits<Robot> safety_limits(const MujocoEnvironment<Robot>& env) {
     env::SafetyLimits<Robot> limits = env::SafetyLimits<Robot>::from_model(env.control_period_s());
     const Eigen::Isometry3d H_WR = env.robot_base_pose().inverse();
@@ -199,6 +200,7 @@ class TaskSession {
       throw SimError("TaskSession: the workspace box assumes a robot base aligned with the world");
     limits.workspace_min_m = H_WR * Eigen::Vector3d(-1.2, -1.2, -0.02);
     limits.workspace_max_m = H_WR * Eigen::Vector3d(1.2, 1.2, 1.6);
+    limits.max_observation_age_s = env.control_period_s();
     return limits;
   }
 

@@ -14,8 +14,10 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
+#include "hudor/core/files.hpp"
 #include "hudor/tracking/error.hpp"
 
 namespace hudor::tracking::npy {
@@ -58,9 +60,10 @@ struct Array {
 
   /// Number of elements (the product of the shape; 1 for a 0-d array).
   [[nodiscard]] std::int64_t size() const {
+    if (std::find(shape.begin(), shape.end(), 0) != shape.end()) return 0;
     std::int64_t n = 1;
-    for (const auto d : shape) n *= d;
-    return n;
+    for (const auto d : shape) n = d > 0 && n > std::numeric_limits<std::int64_t>::max() / d ? std::numeric_limits<std::int64_t>::max() : n * d;
+    return n;  // saturated: no array that large exists in memory
   }
   /// Element i converted to double (C order index).
   [[nodiscard]] double value(std::int64_t i) const {
@@ -125,7 +128,7 @@ class HeaderParser {
         fields.shape = parse_shape();
         have_shape = true;
       } else {
-        fail(file_, "header", "unexpected key '" + key + "'");
+        fail(file_, "header", "unexpected key '" + printable(key) + "'");
       }
       skip_space();
       if (peek() == ',') {
@@ -133,7 +136,7 @@ class HeaderParser {
         continue;
       }
       if (peek() == '}') break;
-      fail(file_, "header", "expected ',' or '}' after the value of '" + key + "', got '" + rest(16) + "'");
+      fail(file_, "header", "expected ',' or '}' after the value of '" + printable(key) + "', got '" + rest(16) + "'");
     }
     ++pos_;
     skip_space();
@@ -146,7 +149,7 @@ class HeaderParser {
 
  private:
   [[nodiscard]] char peek() const { return pos_ < text_.size() ? text_[pos_] : '\0'; }
-  [[nodiscard]] std::string rest(std::size_t n) const { return std::string(text_.substr(pos_, n)); }
+  [[nodiscard]] std::string rest(std::size_t n) const { return printable(text_.substr(std::min(pos_, text_.size())), n); }
   void skip_space() {
     while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\n' || text_[pos_] == '\t')) ++pos_;
   }
@@ -211,7 +214,7 @@ class HeaderParser {
 // Decodes a descr such as '<f4' or '|b1'; sets swap when the file's byte order is not the host's.
 inline DType parse_descr(const std::filesystem::path& file, const std::string& descr, bool& swap) {
   const auto bad = [&](const std::string& why) -> DType {
-    fail(file, "descr", "unsupported dtype '" + descr + "'" + why + " (expected float32, float64, bool or uint8)");
+    fail(file, "descr", "unsupported dtype '" + printable(descr) + "'" + why + " (expected float32, float64, bool or uint8)");
   };
   if (descr.size() != 3) return bad("");
   const char order = descr[0];
@@ -249,9 +252,11 @@ inline std::uint32_t read_le(const unsigned char* p, int bytes) {
 /// unsupported version, dtype or Fortran order, a malformed header, or a truncated/oversized body.
 [[nodiscard]] inline Array read(const std::filesystem::path& file) {
   using internal::fail;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, "", "cannot open for reading");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) fail(file, "", "is a directory, not a .npy file");
+  if (!std::ifstream(file, std::ios::binary)) fail(file, "", "cannot open for reading");
+  const std::string text = read_file<TrackingError>(file);
+  const std::vector<unsigned char> bytes(text.begin(), text.end());
   static constexpr unsigned char magic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
   if (bytes.size() < 10) fail(file, "magic", "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than a .npy preamble");
   if (!std::equal(std::begin(magic), std::end(magic), bytes.begin()))
@@ -328,15 +333,12 @@ inline void write(const std::filesystem::path& file, DType dtype, const std::vec
   header.append(padded - header.size() - 1, ' ');
   header += '\n';
 
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) internal::fail(file, "", "cannot open for writing");
-  const unsigned char preface[8] = {0x93, 'N', 'U', 'M', 'P', 'Y', static_cast<unsigned char>(v1 ? 1 : 2), 0};
-  out.write(reinterpret_cast<const char*>(preface), 8);
+  std::string bytes = {'\x93', 'N', 'U', 'M', 'P', 'Y', static_cast<char>(v1 ? 1 : 2), 0};
   const std::size_t n = header.size();
-  for (std::size_t i = 0; i < (v1 ? 2u : 4u); ++i) out.put(static_cast<char>((n >> (8 * i)) & 0xff));
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(static_cast<std::size_t>(count) * item_size(dtype)));
-  if (!out) internal::fail(file, "", "write failed");
+  for (std::size_t i = 0; i < (v1 ? 2u : 4u); ++i) bytes += static_cast<char>((n >> (8 * i)) & 0xff);
+  bytes += header;
+  bytes.append(static_cast<const char*>(data), static_cast<std::size_t>(count) * item_size(dtype));
+  write_file_atomically<TrackingError>(file, bytes);  // a kill leaves the old file or the new one
 }
 
 }  // namespace hudor::tracking::npy

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "hudor/tracking/error.hpp"
@@ -123,27 +124,32 @@ template <class Scalar = float>
 }
 
 /// Writes positions as (T, N, 2) of `dtype` (float32 or float64) to tracks_file and the visibility
-/// as bool (T, N) to visibility_path(tracks_file). Validates the tracks first.
+/// as bool (T, N) to visibility_path(tracks_file). Validates the tracks first. Each file is written
+/// atomically, the old tracks file removed first: a kill leaves no tracks file or a complete new
+/// pair, never new tracks beside an old visibility file.
 template <class Scalar>
 void write_tracks(const std::filesystem::path& tracks_file, const PointTracks<Scalar>& tracks,
                   npy::DType dtype = npy::DType::float32) {
   validate_tracks(tracks, tracks_file.string());
   const std::int64_t frames = tracks.num_frames(), points = tracks.num_points();
   const std::vector<std::int64_t> shape = {frames, points, 2};
-  if (dtype == npy::DType::float32) {
-    const Eigen::Matrix<float, 2, Eigen::Dynamic> p = tracks.positions.template cast<float>();
-    npy::write(tracks_file, dtype, shape, p.data());
-  } else if (dtype == npy::DType::float64) {
-    const Eigen::Matrix<double, 2, Eigen::Dynamic> p = tracks.positions.template cast<double>();
-    npy::write(tracks_file, dtype, shape, p.data());
-  } else {
+  if (dtype != npy::DType::float32 && dtype != npy::DType::float64)
     throw TrackingError(tracks_file.string() + ": field 'descr': cannot write positions as " +
                         std::string(npy::dtype_name(dtype)) + ", expected float32 or float64");
-  }
   std::vector<unsigned char> vis(static_cast<std::size_t>(frames * points));
   for (std::int64_t t = 0; t < frames; ++t)
     for (std::int64_t n = 0; n < points; ++n) vis[static_cast<std::size_t>(t * points + n)] = tracks.visible(t, n) ? 1 : 0;
+  check_writable_file<TrackingError>(tracks_file, "tracks file");
+  std::error_code ec;
+  std::filesystem::remove(tracks_file, ec);
   npy::write(visibility_path(tracks_file), npy::DType::boolean, {frames, points}, vis.data());
+  if (dtype == npy::DType::float32) {
+    const Eigen::Matrix<float, 2, Eigen::Dynamic> p = tracks.positions.template cast<float>();
+    npy::write(tracks_file, dtype, shape, p.data());
+  } else {
+    const Eigen::Matrix<double, 2, Eigen::Dynamic> p = tracks.positions.template cast<double>();
+    npy::write(tracks_file, dtype, shape, p.data());
+  }
 }
 
 }  // namespace hudor::tracking

@@ -1,7 +1,8 @@
 #pragma once
-// Command-line parsing shared by the example apps: --flag value options and --switch flags,
-// each declared once; a bad argument throws ArgumentError with a one-line message that the app
-// prints with its usage before exiting with status 2.
+// The one command-line parser of the apps: --flag value options and --switch flags, each declared
+// once; --help (-h) anywhere asks for the usage. A bad argument throws ArgumentError with a
+// one-line message naming the option and its value (run_main prints it with the usage and exits
+// with status 2). Every size argument has an upper bound (SizeBounds), stated in the message.
 
 #include <cmath>
 #include <cstdint>
@@ -9,14 +10,33 @@
 #include <map>
 #include <optional>
 #include <set>
-#include <stdexcept>
 #include <string>
+#include <vector>
 
-namespace hudor::apps {
+#include "hudor/experiment/error.hpp"
 
-class ArgumentError : public std::runtime_error {
+namespace hudor::experiment {
+
+/// A malformed, missing, unknown or out-of-bounds command-line argument (exit status 2).
+class ArgumentError : public ExperimentError {
  public:
-  using std::runtime_error::runtime_error;
+  using ExperimentError::ExperimentError;
+};
+
+/// Thrown by Arguments for --help or -h: run_main prints the usage on stdout and exits with 0.
+struct HelpRequested {};
+
+/// The upper bounds of the apps' size arguments: beyond them a run takes more memory or time than
+/// any experiment of the paper's needs (the reference uses a 100 x 100 grid, 10 evaluation starts
+/// and at most a few hundred episodes).
+struct SizeBounds {
+  static constexpr int grid = 500;         ///< query lattice per side (grid^2 points before the mask)
+  static constexpr int points = 10000;     ///< farthest-point samples (the sampling is O(points x mask pixels))
+  static constexpr int configs = 1000;     ///< evaluation starts per method
+  static constexpr int episodes = 10000;   ///< training episodes (about 6 hours at 2 s an episode)
+  static constexpr int frames = 100000;    ///< reward window (frames)
+  static constexpr int image_px = 65536;   ///< image width or height (px)
+  static constexpr double rate_hz = 1000;  ///< resampling rates (Hz)
 };
 
 class Arguments {
@@ -25,7 +45,12 @@ class Arguments {
   Arguments(int argc, char** argv, std::set<std::string> values, std::set<std::string> switches) {
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
+      if (arg == "--help" || arg == "-h") throw HelpRequested{};
+    }
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
       if (switches.count(arg)) {
+        if (switches_.count(arg)) throw ArgumentError("option " + arg + " given twice");
         switches_.insert(arg);
       } else if (values.count(arg)) {
         if (i + 1 >= argc) throw ArgumentError("option " + arg + " needs a value");
@@ -46,9 +71,19 @@ class Arguments {
   [[nodiscard]] std::string required(const std::string& flag) const {
     const auto v = get(flag);
     if (!v) throw ArgumentError(flag + " is required");
+    if (v->empty()) throw ArgumentError(flag + " is empty");
     return *v;
   }
   [[nodiscard]] std::string text(const std::string& flag, const std::string& fallback) const { return get(flag).value_or(fallback); }
+  /// One of choices (fallback when absent).
+  [[nodiscard]] std::string choice(const std::string& flag, const std::string& fallback, const std::vector<std::string>& choices) const {
+    const std::string v = text(flag, fallback);
+    for (const std::string& c : choices)
+      if (v == c) return v;
+    std::string all;
+    for (const std::string& c : choices) all += (all.empty() ? "" : ", ") + c;
+    throw ArgumentError(flag + " '" + v + "' is not one of " + all);
+  }
 
   /// A non-negative integer (e.g. a seed).
   [[nodiscard]] std::uint64_t unsigned_integer(const std::string& flag, std::uint64_t fallback) const {
@@ -56,8 +91,9 @@ class Arguments {
     if (!v) return fallback;
     try {
       std::size_t used = 0;
+      if (v->empty() || v->front() == '-' || v->front() == '+' || v->front() == ' ') throw std::invalid_argument(*v);
       const auto value = std::stoull(*v, &used);
-      if (used != v->size() || v->front() == '-') throw std::invalid_argument(*v);
+      if (used != v->size()) throw std::invalid_argument(*v);
       return value;
     } catch (const std::exception&) {
       throw ArgumentError(flag + " '" + *v + "' is not a non-negative integer");
@@ -84,8 +120,20 @@ class Arguments {
   [[nodiscard]] double non_negative(const std::string& flag, double fallback) const {
     return number(flag, fallback, true, "a non-negative number");
   }
+  /// A finite number in (0, hi].
+  [[nodiscard]] double positive_at_most(const std::string& flag, double fallback, double hi) const {
+    const double value = positive(flag, fallback);
+    if (value > hi) throw ArgumentError(flag + " '" + *get(flag) + "' is not a positive number at most " + number_text(hi));
+    return value;
+  }
 
  private:
+  [[nodiscard]] static std::string number_text(double x) {
+    std::string s = std::to_string(x);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+  }
   [[nodiscard]] double number(const std::string& flag, double fallback, bool zero_allowed, const std::string& what) const {
     const auto v = get(flag);
     if (!v) return fallback;
@@ -100,4 +148,4 @@ class Arguments {
   std::set<std::string> switches_;
 };
 
-}  // namespace hudor::apps
+}  // namespace hudor::experiment

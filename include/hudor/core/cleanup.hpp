@@ -1,0 +1,156 @@
+#pragma once
+// What a process leaves behind when an error or a signal ends it: nothing of its own scratch.
+// CleanupRegistration names a path (a temporary file, a scratch folder) to remove if SIGINT or SIGTERM
+// ends the process; ScratchDirectory is a private temporary folder removed by its destructor (an
+// error unwinding) and by such a signal. handle_stop_signals() decides what a signal does: a run
+// with safe points (a training or an evaluation) is asked to stop at the next one (stop_requested(),
+// a second signal ends it at once); any other process removes its registered paths and exits with
+// 128 + the signal's number. POSIX and the standard library only.
+
+#include <pthread.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "hudor/core/error.hpp"
+
+namespace hudor {
+
+namespace internal {
+
+struct CleanupState {
+  std::mutex mutex;
+  std::vector<std::pair<long, std::filesystem::path>> paths;
+  long next_id = 1;
+  std::atomic<int> stop_signal{0};
+  std::atomic<bool> safe_points{false};
+  std::atomic<bool> installed{false};
+};
+
+inline CleanupState& cleanup_state() {
+  static CleanupState* state = new CleanupState;  // never destroyed: a signal may arrive during exit
+  return *state;
+}
+
+/// Removes every registered path (the signal watcher's last act before the process exits).
+inline void remove_registered_paths() {
+  CleanupState& s = cleanup_state();
+  const std::lock_guard lock(s.mutex);
+  for (const auto& [id, path] : s.paths) {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+}
+
+}  // namespace internal
+
+/// While alive, path is removed if SIGINT or SIGTERM ends the process (see handle_stop_signals).
+class CleanupRegistration {
+ public:
+  CleanupRegistration() = default;
+  explicit CleanupRegistration(std::filesystem::path path) {
+    internal::CleanupState& s = internal::cleanup_state();
+    const std::lock_guard lock(s.mutex);
+    id_ = s.next_id++;
+    s.paths.emplace_back(id_, std::move(path));
+  }
+  CleanupRegistration(CleanupRegistration&& other) noexcept : id_(std::exchange(other.id_, 0)) {}
+  CleanupRegistration& operator=(CleanupRegistration&& other) noexcept {
+    if (this != &other) {
+      release();
+      id_ = std::exchange(other.id_, 0);
+    }
+    return *this;
+  }
+  CleanupRegistration(const CleanupRegistration&) = delete;
+  CleanupRegistration& operator=(const CleanupRegistration&) = delete;
+  ~CleanupRegistration() { release(); }
+
+ private:
+  void release() {
+    if (id_ == 0) return;
+    internal::CleanupState& s = internal::cleanup_state();
+    const std::lock_guard lock(s.mutex);
+    std::erase_if(s.paths, [&](const auto& entry) { return entry.first == id_; });
+    id_ = 0;
+  }
+  long id_ = 0;
+};
+
+/// A private folder under the system's temporary directory ($TMPDIR), named prefix-<pid>-XXXXXX;
+/// removed with its contents by the destructor and when a signal ends the process.
+class ScratchDirectory {
+ public:
+  explicit ScratchDirectory(const std::string& prefix) {
+    std::error_code ec;
+    const std::filesystem::path base = std::filesystem::temp_directory_path(ec);
+    if (ec) throw FileError(prefix + ": no temporary directory: " + ec.message());
+    std::string pattern = (base / (prefix + "-" + std::to_string(::getpid()) + "-XXXXXX")).string();
+    if (::mkdtemp(pattern.data()) == nullptr)
+      throw FileError(pattern + ": cannot create a scratch folder (" + std::strerror(errno) + "; is $TMPDIR writable?)");
+    path_ = pattern;
+    registration_ = CleanupRegistration(path_);
+  }
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  ~ScratchDirectory() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  CleanupRegistration registration_;
+};
+
+/// Takes SIGINT and SIGTERM away from their default (killing the process with its scratch left
+/// behind). Call it first thing in main, before any thread exists: the signals are blocked in every
+/// thread and a watcher thread receives them. With safe_points, the first signal only sets
+/// stop_requested() and the run stops itself at its next safe point; a second one, or any signal
+/// without safe_points, removes the registered paths and exits with status 128 + signal.
+inline void handle_stop_signals(bool safe_points) {
+  internal::CleanupState& s = internal::cleanup_state();
+  s.safe_points = safe_points;
+  if (s.installed.exchange(true)) return;
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    internal::CleanupState& state = internal::cleanup_state();
+    while (true) {
+      int sig = 0;
+      if (sigwait(&set, &sig) != 0) continue;
+      const int previous = state.stop_signal.exchange(sig);
+      if (state.safe_points && previous == 0) {
+        static constexpr char note[] = "\nstop requested: ending at the next safe point (signal again to stop now)\n";
+        static_cast<void>(::write(STDERR_FILENO, note, sizeof note - 1));
+        continue;
+      }
+      internal::remove_registered_paths();
+      std::_Exit(128 + sig);
+    }
+  }).detach();
+}
+
+/// The signal that asked a run with safe points to stop (0: none yet).
+[[nodiscard]] inline int stop_signal() { return internal::cleanup_state().stop_signal.load(); }
+[[nodiscard]] inline bool stop_requested() { return stop_signal() != 0; }
+
+}  // namespace hudor

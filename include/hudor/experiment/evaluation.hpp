@@ -1,0 +1,247 @@
+#pragma once
+// The paper's evaluation protocol in a task session (hudor-eval): N object starts drawn over the
+// task's area (seeds k_eval_seed + i), each played once by every method: the open-loop replay and
+// the residual policies of training runs (RUNS/<method>/, the actor's mean action): best_checkpoint.bin
+// (the policy at the end of its best window of training rewards, best.json) or checkpoint.bin (the
+// last). Everything that
+// can be refused is refused before the first episode: an output that exists (unless --force), a run
+// folder that is missing or whose run.json names another reward, task or demonstration, a checkpoint
+// that does not load. The outputs (eval.csv, the JSON rows) are written atomically at the end; a
+// signal stops the evaluation between two episodes and writes nothing.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hudor/core/cleanup.hpp"
+#include "hudor/core/files.hpp"
+#include "hudor/experiment/error.hpp"
+#include "hudor/experiment/run_config.hpp"
+#include "hudor/experiment/training.hpp"
+#include "hudor/pipeline/trainer.hpp"
+#include "hudor/sim/task_session.hpp"
+
+namespace hudor::experiment {
+
+/// What an evaluation was asked to do.
+struct EvaluationRequest {
+  std::vector<std::string> methods{"replay", "hudor", "point_ot", "image_ot"};
+  std::optional<std::filesystem::path> runs;      ///< RUNS: the training runs, RUNS/<method>/
+  int configs = 10;                               ///< object starts per method
+  double area_scale = 1.0;                        ///< the task's area scaled about its centre
+  bool offset = true;                             ///< the detected object's offset applied
+  std::optional<std::filesystem::path> out_dir;   ///< eval.csv goes here
+  std::optional<std::filesystem::path> json_out;  ///< the JSON rows go here
+  bool force = false;                             ///< replace existing outputs
+  std::string checkpoint = "best";                ///< "best" (best_checkpoint.bin) or "last" (checkpoint.bin)
+};
+
+/// One method's results over the starts.
+struct MethodResult {
+  std::string method;
+  int episodes_trained = 0;
+  std::vector<std::uint64_t> seeds;
+  std::vector<double> measures;
+  std::vector<bool> successes;
+  std::vector<int> ik_not_converged;
+  std::vector<long> refused;
+  std::vector<std::string> stage_names;  ///< the task's stages (Table III), in order
+  std::vector<int> stage_counts;         ///< starts that reached each stage
+  std::vector<std::string> stages_reached;  ///< per start: the stages reached, "+"-joined
+};
+
+/// The output files of a request (eval.csv and the JSON rows file, those asked for).
+[[nodiscard]] inline std::vector<std::filesystem::path> evaluation_outputs(const EvaluationRequest& request) {
+  std::vector<std::filesystem::path> files;
+  if (request.out_dir) files.push_back(*request.out_dir / "eval.csv");
+  if (request.json_out) files.push_back(*request.json_out);
+  return files;
+}
+
+/// Refuses (ExperimentError naming the file) outputs that exist without force, or cannot be written.
+inline void check_evaluation_outputs(const EvaluationRequest& request) {
+  std::error_code ec;
+  if (request.out_dir) check_creatable_folder<ExperimentError>(*request.out_dir, "--out");
+  for (const std::filesystem::path& file : evaluation_outputs(request)) {
+    check_writable_file<ExperimentError>(file, file == request.json_out ? "--json-out" : "--out", true);
+    if (std::filesystem::exists(file, ec) && !request.force)
+      throw ExperimentError(file.string() + " exists (an earlier evaluation): pass --force to replace it, or choose another output");
+  }
+}
+
+/// The run of a method: RUNS/<method>/run.json, checked against the method's name, the session's
+/// task and demonstration (expected_demo_hash; a version-1 run.json has none to check).
+[[nodiscard]] inline RunConfig read_method_run(const std::filesystem::path& runs, const std::string& method, const std::string& task,
+                                               const std::string& expected_demo_hash) {
+  const std::filesystem::path file = runs / method / "run.json";
+  const RunConfig config = RunConfig::read(file);
+  if (pipeline::reward_name(config.reward) != method)
+    throw ExperimentError(file.string() + ": field 'reward' = '" + pipeline::reward_name(config.reward) + "': the run in folder '" + method +
+                          "' was trained with another reward than its name says");
+  if (config.task != task)
+    throw ExperimentError(file.string() + ": field 'task' = '" + config.task + "', the demonstration's task is " + task);
+  if (config.version >= 2 && config.demo_hash != expected_demo_hash)
+    throw ExperimentError(file.string() + ": field 'demo_hash' = '" + config.demo_hash + "', but --demo hashes to '" + expected_demo_hash +
+                          "': the run was trained on another demonstration");
+  return config;
+}
+
+/// The policies of the methods (null for the replay), every run checked and its checkpoint loaded.
+template <RobotModel Robot>
+[[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer>> load_methods(sim::TaskSession<Robot>& session,
+                                                                                   const EvaluationRequest& request,
+                                                                                   const std::string& demo_hash) {
+  std::vector<std::unique_ptr<pipeline::ResidualTrainer>> trainers;
+  for (const std::string& method : request.methods) {
+    if (method == "replay") {
+      trainers.emplace_back();
+      continue;
+    }
+    if (!request.runs) throw ArgumentError("--runs is required for the methods other than replay");
+    const RunConfig config = read_method_run(*request.runs, method, session.description().task, demo_hash);
+    auto trainer = std::make_unique<pipeline::ResidualTrainer>(
+        policy_config(session.description(), config, session.steps() - 1),
+        pipeline::EpisodeRewarder(config.reward, session.human_reference(), session.reward_settings()));
+    const std::filesystem::path file =
+        *request.runs / method / (request.checkpoint == "best" ? RunFiles::best_checkpoint : RunFiles::checkpoint);
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec))
+      throw ExperimentError(file.string() + ": missing" +
+                            (request.checkpoint == "best" ? " (a run from before best checkpoints were kept: pass --checkpoint last)" : ""));
+    trainer->load_checkpoint(file);
+    trainers.push_back(std::move(trainer));
+  }
+  return trainers;
+}
+
+/// The protocol's JSON row of a method (mean and population std of the measure); throws
+/// ExperimentError for a measure that is not finite (the JSON would not be valid).
+[[nodiscard]] inline nlohmann::json summary_row(const std::string& task, const std::string& unit, const MethodResult& r, double area_scale,
+                                                bool offset, const std::string& checkpoint) {
+  const double n = static_cast<double>(r.measures.size());
+  double mean = 0, var = 0;
+  for (std::size_t i = 0; i < r.measures.size(); ++i) {
+    if (!std::isfinite(r.measures[i]))
+      throw ExperimentError(task + "/" + r.method + ": configuration " + std::to_string(i) + ": the measure is " + std::to_string(r.measures[i]));
+    mean += r.measures[i] / n;
+  }
+  for (const double m : r.measures) var += (m - mean) * (m - mean) / n;
+  int ik = 0;
+  long refused = 0;
+  for (std::size_t i = 0; i < r.measures.size(); ++i) {
+    ik += r.ik_not_converged[i];
+    refused += r.refused[i];
+  }
+  nlohmann::json stages = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.stage_names.size(); ++k) stages.push_back({{"name", r.stage_names[k]}, {"reached", r.stage_counts[k]}});
+  return {{"task", task},
+          {"method", r.method},
+          {"episodes_trained", r.episodes_trained},
+          {"evaluations", r.measures.size()},
+          {"successes", std::count(r.successes.begin(), r.successes.end(), true)},
+          {"measure_mean", mean},
+          {"measure_std", std::sqrt(var)},
+          {"measure_unit", unit},
+          {"area_scale", area_scale},
+          {"object_offset", offset},
+          {"ik_not_converged", ik},
+          {"refused_commands", refused},
+          {"checkpoint", r.method == "replay" ? "" : checkpoint},
+          {"stages", stages}};
+}
+
+/// eval.csv: one row per method and configuration.
+[[nodiscard]] inline std::string evaluation_csv(const std::string& task, const std::vector<MethodResult>& results) {
+  std::ostringstream csv;
+  csv << "task,method,config,seed,success,measure,ik_not_converged,refused,stages_reached\n";
+  for (const MethodResult& r : results)
+    for (std::size_t i = 0; i < r.measures.size(); ++i)
+      csv << task << ',' << r.method << ',' << i << ',' << r.seeds[i] << ',' << r.successes[i] << ',' << r.measures[i] << ','
+          << r.ik_not_converged[i] << ',' << r.refused[i] << ',' << r.stages_reached[i] << "\n";
+  return csv.str();
+}
+
+/// Plays every method from every start (progress and a time estimate after the first episode on
+/// progress, per-episode lines when verbose). Returns nullopt when a signal stopped it.
+template <RobotModel Robot>
+[[nodiscard]] std::optional<std::vector<MethodResult>> evaluate(sim::TaskSession<Robot>& session, const EvaluationRequest& request,
+                                                                const std::vector<std::unique_ptr<pipeline::ResidualTrainer>>& trainers,
+                                                                bool verbose, std::ostream& progress) {
+  const std::string task = session.description().task;
+  const std::string unit = session.description().success_unit;
+  const long total = static_cast<long>(request.methods.size()) * request.configs;
+  progress << "hudor-eval [" << task << "]: " << request.methods.size() << " methods x " << request.configs << " starts = " << total << " episodes\n";
+  std::vector<MethodResult> results;
+  const auto start = std::chrono::steady_clock::now();
+  long played = 0;
+  for (std::size_t m = 0; m < request.methods.size(); ++m) {
+    MethodResult r;
+    r.method = request.methods[m];
+    pipeline::ResidualTrainer* trainer = trainers[m].get();
+    if (trainer) r.episodes_trained = trainer->episodes_done();
+    for (int i = 0; i < request.configs; ++i) {
+      if (stop_requested()) return std::nullopt;
+      const std::uint64_t seed = k_eval_seed + static_cast<std::uint64_t>(i);
+      const auto objects = session.sample_objects(seed, request.area_scale);
+      const std::string what = r.method + " configuration " + std::to_string(i);
+      const auto episode = trainer ? session.run(objects, &trainer->policy(), pipeline::ResidualMode::eval, request.offset, what)
+                                   : session.run(objects, nullptr, pipeline::ResidualMode::replay, request.offset, what);
+      r.seeds.push_back(seed);
+      r.measures.push_back(episode.result.measure);
+      r.successes.push_back(episode.result.success);
+      r.ik_not_converged.push_back(episode.rollout.ik_not_converged);
+      r.refused.push_back(static_cast<long>(episode.rollout.refusals.size()));
+      if (r.stage_names.empty())
+        for (const sim::Stage& stage : episode.result.stages) {
+          r.stage_names.push_back(stage.name);
+          r.stage_counts.push_back(0);
+        }
+      std::string reached;
+      for (std::size_t k = 0; k < episode.result.stages.size(); ++k) {
+        if (!episode.result.stages[k].reached) continue;
+        if (k < r.stage_counts.size()) ++r.stage_counts[k];
+        reached += (reached.empty() ? "" : "+") + episode.result.stages[k].name;
+      }
+      r.stages_reached.push_back(reached);
+      ++played;
+      const double elapsed = pipeline::internal::seconds_since(start);
+      if (played == 1 && total > 1)
+        progress << "hudor-eval [" << task << "]: the first episode took " << std::fixed << std::setprecision(1) << elapsed << std::defaultfloat
+                 << " s: about " << pipeline::format_duration(elapsed * static_cast<double>(total)) << " for all " << total << "\n";
+      if (verbose)
+        progress << "hudor-eval [" << task << "/" << r.method << "] configuration " << i + 1 << "/" << request.configs << ": "
+                 << (episode.result.success ? "success" : "failure") << " (" << std::fixed << std::setprecision(2) << episode.result.measure
+                 << " " << unit << ")  ETA " << pipeline::format_duration(elapsed / static_cast<double>(played) * static_cast<double>(total - played))
+                 << std::defaultfloat << "\n";
+    }
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+/// Writes eval.csv and the JSON rows (those asked for), each atomically.
+inline void write_evaluation_outputs(const EvaluationRequest& request, const std::string& task, const std::vector<MethodResult>& results,
+                                     const std::vector<nlohmann::json>& rows) {
+  if (request.out_dir) {
+    create_folder<ExperimentError>(*request.out_dir, "--out");
+    write_file_atomically<ExperimentError>(*request.out_dir / "eval.csv", evaluation_csv(task, results));
+  }
+  if (request.json_out) {
+    std::string text;
+    for (const nlohmann::json& row : rows) text += row.dump() + "\n";
+    write_file_atomically<ExperimentError>(*request.json_out, text);
+  }
+}
+
+}  // namespace hudor::experiment

@@ -1,0 +1,170 @@
+#pragma once
+// The settings of a training run (run.json beside its checkpoint): written by hudor-train, matched
+// by a resumed run, read by hudor-eval to rebuild the same policy and reward. Besides the settings it
+// records the identity of what the run learnt from, by content hash: the demonstration (its files,
+// the frames included), the task description file and the robot's URDF, so that a resume or an
+// evaluation with another demonstration is refused instead of silently mixing two.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hudor/core/files.hpp"
+#include "hudor/experiment/error.hpp"
+#include "hudor/pipeline/rewarders.hpp"
+#include "hudor/policy/residual_policy.hpp"
+#include "hudor/retarget/demonstration.hpp"
+#include "hudor/sim/task_description.hpp"
+
+namespace hudor::experiment {
+
+/// The files a demonstration consists of (those load_demonstration reads, its frames, and a
+/// simulated one's simulation.json), relative to its folder.
+[[nodiscard]] inline std::vector<std::filesystem::path> demonstration_files(const std::filesystem::path& dir,
+                                                                             const retarget::Demonstration& demo) {
+  using Files = retarget::DemonstrationFiles;
+  std::vector<std::filesystem::path> files{Files::manifest, Files::fingertips, Files::frame_timestamps, Files::camera, Files::calibration};
+  for (const char* optional : {Files::table_marker, "simulation.json"})
+    if (std::filesystem::exists(dir / optional)) files.emplace_back(optional);
+  if (demo.frames.source == retarget::FrameSource::video) {
+    files.push_back(demo.frames.path);
+  } else {
+    for (int k = 0; k < demo.frames.size(); ++k) files.push_back(demo.frames.path / retarget::image_frame_name(k, demo.frames.image_extension));
+  }
+  return files;
+}
+
+/// The content hash of a demonstration folder (16 hex digits): the same files give the same hash
+/// wherever the folder is. Throws ExperimentError naming a file that cannot be read.
+[[nodiscard]] inline std::string demonstration_hash(const std::filesystem::path& dir, const retarget::Demonstration& demo) {
+  return content_hash<ExperimentError>(dir, demonstration_files(dir, demo));
+}
+
+/// The content hash of one file (a task description, a URDF).
+[[nodiscard]] inline std::string file_hash(const std::filesystem::path& file) {
+  return content_hash<ExperimentError>(file.parent_path(), {file.filename()});
+}
+
+struct RunConfig {
+  static constexpr int k_version = 2;
+
+  std::string task;
+  pipeline::RewardKind reward = pipeline::RewardKind::hudor;
+  std::uint64_t seed = 0;
+  int explore_episodes = 10;  ///< episodes of pure exploration (no updates) before learning starts
+  /// Learner updates at each due step (DrqV2Config::updates_per_step; the reference: 1). 4 here:
+  /// at 1 the music box run learned (17/20 successes in episodes 141-160) and collapsed (0/20 in
+  /// 181-200); at 4 it held 14/20 (docs/results.md).
+  int updates_per_step = 4;
+  bool spatial_offset = true; ///< targets shifted by the detected object's offset from the demonstration's
+  bool fixed_start = false;   ///< train from the demonstration's own object start only
+  int grid_size = 50;
+  std::string demo_hash;      ///< demonstration_hash of the demonstration (empty in version 1 files)
+  std::string task_hash;      ///< file_hash of the task description
+  std::string robot_hash;     ///< file_hash of the robot's URDF
+  std::string demo_dir;       ///< where the demonstration was (informational: a moved copy is the same demonstration)
+  int version = k_version;    ///< of the file read (1: written before the hashes were recorded)
+
+  [[nodiscard]] nlohmann::json to_json() const {
+    return {{"format", "hudor-run"}, {"version", k_version}, {"task", task}, {"reward", pipeline::reward_name(reward)}, {"seed", seed},
+            {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
+            {"grid_size", grid_size}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
+            {"demo_dir", demo_dir}};
+  }
+  /// Writes path atomically (a kill leaves the old file or the new one).
+  void write(const std::filesystem::path& path) const { write_file_atomically<ExperimentError>(path, to_json().dump(2) + "\n"); }
+
+  /// Reads a run.json of version 1 or 2; throws ExperimentError naming the file and the field.
+  [[nodiscard]] static RunConfig read(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw ExperimentError(path.string() + ": missing (not a hudor-train output folder?)");
+    const std::string text = read_file<ExperimentError>(path);
+    RunConfig c;
+    const auto field = [&](const nlohmann::json& j, const char* key) -> const nlohmann::json& {
+      if (!j.is_object() || !j.contains(key)) throw ExperimentError(path.string() + ": missing field '" + key + "'");
+      return j.at(key);
+    };
+    try {
+      const nlohmann::json j = nlohmann::json::parse(text);
+      if (field(j, "format") != "hudor-run") throw ExperimentError(path.string() + ": field 'format' is not \"hudor-run\"");
+      const nlohmann::json& version = field(j, "version");
+      if (version != 1 && version != 2) throw ExperimentError(path.string() + ": field 'version' = " + version.dump() + " is not 1 or 2");
+      c.version = version.get<int>();
+      c.task = field(j, "task").get<std::string>();
+      c.reward = pipeline::parse_reward_kind(field(j, "reward").get<std::string>());
+      c.seed = field(j, "seed").get<std::uint64_t>();
+      c.explore_episodes = field(j, "explore_episodes").get<int>();
+      c.updates_per_step = j.value("updates_per_step", 1);  // absent in runs from before the setting: 1
+      c.spatial_offset = field(j, "spatial_offset").get<bool>();
+      c.fixed_start = field(j, "fixed_start").get<bool>();
+      c.grid_size = field(j, "grid_size").get<int>();
+      if (c.version >= 2) {
+        c.demo_hash = field(j, "demo_hash").get<std::string>();
+        c.task_hash = field(j, "task_hash").get<std::string>();
+        c.robot_hash = field(j, "robot_hash").get<std::string>();
+        c.demo_dir = field(j, "demo_dir").get<std::string>();
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw ExperimentError(path.string() + ": " + e.what());
+    } catch (const pipeline::PipelineError& e) {
+      throw ExperimentError(path.string() + ": field 'reward': " + e.what());
+    }
+    return c;
+  }
+
+  /// The first setting or identity in which other differs (empty if none): what a resumed run must
+  /// match. The demonstration's folder may differ (a moved copy hashes alike).
+  [[nodiscard]] std::string difference(const RunConfig& other) const {
+    nlohmann::json a = to_json(), b = other.to_json();
+    a.erase("demo_dir");
+    for (const auto& [key, value] : a.items())
+      if (b.at(key) != value) return key + " (" + value.dump() + " vs " + b.at(key).dump() + ")";
+    return {};
+  }
+};
+
+/// The residual policy of a run: the task's exploration mask and residual limit, the reference's
+/// DrQ-v2 settings, and exploration for the first explore_episodes episodes of steps actions each.
+[[nodiscard]] inline policy::ResidualPolicyConfig policy_config(const sim::TaskDescription& task, const RunConfig& run, int actions_per_episode) {
+  policy::ResidualPolicyConfig c;
+  for (int i = 0; i < 12; ++i) c.exploration_mask[static_cast<std::size_t>(i)] = task.exploration_mask[i] != 0.0;
+  c.residual_limit_m = task.residual_limit_m;
+  c.max_episode_steps = task.max_episode_steps;
+  c.ou_start = policy::OuStart::stationary;  // each exploring episode holds an offset (policy/exploration.hpp)
+  c.learner.seed = run.seed + 1;
+  c.learner.updates_per_step = run.updates_per_step;
+  const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * actions_per_episode;
+  c.learner.num_expl_steps = explore;
+  c.learner.num_seed_steps = explore;
+  c.learner.obs_stats_steps = std::max<std::int64_t>(explore, 1);
+  return c;
+}
+
+/// Learning episodes over which hudor-train averages the training reward to keep its best policy
+/// (pipeline/checkpoint_selection.hpp).
+inline constexpr int k_selection_window = 25;
+
+/// best.json beside best_checkpoint.bin: the episode of the kept policy and how it was chosen
+/// (window 0: no full window of learning episodes, the run's last policy). Written atomically.
+inline void write_best(const std::filesystem::path& path, int episode, double mean_reward, int window) {
+  const nlohmann::json j = {{"format", "hudor-best"}, {"version", 1}, {"episode", episode},
+                            {"selected_by", window > 0 ? "the highest mean training reward over a window of learning episodes" : "last (no full window of learning episodes)"},
+                            {"window", window}, {"window_mean_reward", mean_reward}};
+  write_file_atomically<ExperimentError>(path, j.dump(2) + "\n");
+}
+
+/// The object start of training episode `episode` (1-based) of a run: reproducible from the seed.
+[[nodiscard]] inline std::uint64_t training_start_seed(std::uint64_t seed, int episode) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(episode) * 0xBF58476D1CE4E5B9ULL + 0x94D049BB133111EBULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+/// The evaluation protocol's object starts: seeds k_eval_seed + i, i = 0 .. configs-1 (never used in training).
+inline constexpr std::uint64_t k_eval_seed = 1000;
+
+}  // namespace hudor::experiment

@@ -1,0 +1,186 @@
+#pragma once
+// A training run of HuDOR's online residual RL in a task session (hudor-train): its folder (run.json,
+// train_log.csv, trajectories.csv, checkpoint.bin, best_checkpoint.bin and best.json, plots), opened
+// new or resumed, and the episode loop. After every episode the log rows are flushed and then the checkpoint is replaced
+// atomically: a run killed at any instant resumes with --resume and ends with the same logs and
+// checkpoint as a run never interrupted. SIGINT or SIGTERM (handle_stop_signals with safe points)
+// stops the loop after the episode that is running, with everything consistent.
+
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "hudor/core/cleanup.hpp"
+#include "hudor/core/files.hpp"
+#include "hudor/experiment/error.hpp"
+#include "hudor/experiment/run_config.hpp"
+#include "hudor/experiment/run_log.hpp"
+#include "hudor/pipeline/checkpoint_selection.hpp"
+#include "hudor/pipeline/trainer.hpp"
+#include "hudor/sim/task_session.hpp"
+
+namespace hudor::experiment {
+
+/// What a training run was asked to do.
+struct TrainingRequest {
+  std::filesystem::path out;  ///< the run folder
+  RunConfig config;           ///< settings; the identity hashes are filled in by identify()
+  int episodes = 60;          ///< train until the checkpoint holds this many
+  bool resume = false;        ///< continue the run in out (its run.json must match)
+  bool save_frames = false;   ///< the rendered frames of the logged episodes, under out/frames/
+  bool quiet = false;         ///< progress only for the last episode
+};
+
+/// The files every run folder holds.
+struct RunFiles {
+  static constexpr const char* config = "run.json";
+  static constexpr const char* checkpoint = "checkpoint.bin";
+  static constexpr const char* best_checkpoint = "best_checkpoint.bin";  ///< the policy hudor-eval evaluates by default
+  static constexpr const char* best = "best.json";                       ///< which episode best_checkpoint.bin is, and why
+  static constexpr const char* log = "train_log.csv";
+  static constexpr const char* trajectories = "trajectories.csv";
+};
+
+/// The identity of what a session learns from: the demonstration's, task file's and robot's hashes.
+template <RobotModel Robot>
+void identify(RunConfig& config, const sim::TaskSessionOptions& options, const sim::TaskSession<Robot>& session) {
+  config.task = session.description().task;
+  config.demo_hash = demonstration_hash(options.demo_dir, session.demonstration());
+  config.task_hash = file_hash(options.tasks_dir / (config.task + ".json"));
+  config.robot_hash = file_hash(options.robot_urdf);
+  config.demo_dir = options.demo_dir.string();
+}
+
+/// Prepares request.out for the run: creates it, removes temporaries that killed runs left, and
+/// refuses (ExperimentError naming the file and the reason) a resume whose run.json is missing or
+/// differs in a setting or identity, and a new run over a folder that holds a checkpoint. Writes
+/// run.json. Returns whether a checkpoint is there to load.
+inline bool open_run_folder(const TrainingRequest& request) {
+  namespace fs = std::filesystem;
+  const fs::path& out = request.out;
+  create_folder<ExperimentError>(out, "--out");
+  remove_stale_temporaries(out);
+  const fs::path config_file = out / RunFiles::config, checkpoint = out / RunFiles::checkpoint;
+  std::error_code ec;
+  if (request.resume) {
+    if (!fs::exists(config_file, ec))
+      throw ExperimentError(config_file.string() + ": missing: there is no run to resume in " + out.string() + " (start it without --resume)");
+    const RunConfig saved = RunConfig::read(config_file);
+    if (saved.version < 2)
+      throw ExperimentError(config_file.string() + ": field 'version' = 1: written before runs recorded their demonstration's hash, so " +
+                            "resuming it cannot be checked; start a new run in another --out");
+    if (const std::string d = saved.difference(request.config); !d.empty())
+      throw ExperimentError(config_file.string() + ": the run to resume differs in " + d);
+  } else if (fs::exists(checkpoint, ec)) {
+    throw ExperimentError(checkpoint.string() + " exists: pass --resume to continue that run, or another --out");
+  }
+  request.config.write(config_file);
+  return request.resume && fs::exists(checkpoint, ec);
+}
+
+/// The centroid of every frame's point estimates (px), occluded points at the tracker's estimates
+/// as the reward scores them.
+[[nodiscard]] inline std::vector<Eigen::Vector2d> centroids_px(const tracking::PointTracksf& tracks) {
+  std::vector<Eigen::Vector2d> out;
+  for (int t = 0; t < tracks.num_frames(); ++t) out.push_back(tracks.frame(t).rowwise().mean().cast<double>());
+  return out;
+}
+
+/// The human's own success measure from a simulated demonstration's simulation.json, or nullopt
+/// for a recorded demonstration (no such file). Throws ExperimentError for a malformed file.
+[[nodiscard]] inline std::optional<double> simulated_human_measure(const std::filesystem::path& demo_dir) {
+  const std::filesystem::path file = demo_dir / "simulation.json";
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(read_file<ExperimentError>(file), nullptr, false);
+  if (!j.is_object() || !j.contains("measure") || !j["measure"].is_number())
+    throw ExperimentError(file.string() + ": field 'measure' is missing or not a number");
+  return j["measure"].get<double>();
+}
+
+/// How a training run ended.
+struct TrainingOutcome {
+  int episodes_done = 0;
+  int stopped_by_signal = 0;  ///< SIGINT/SIGTERM that stopped it at a safe point (0: it ran to the end)
+};
+
+/// Trains in session until the checkpoint holds request.episodes episodes (or a stop signal),
+/// writing the run folder; progress lines go to progress. Plots are drawn when the run is complete.
+template <RobotModel Robot>
+TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& request, std::ostream& progress) {
+  namespace fs = std::filesystem;
+  namespace pl = pipeline;
+  const RunConfig& config = request.config;
+  const fs::path& out = request.out;
+  const bool has_checkpoint = open_run_folder(request);
+  pl::ResidualTrainer trainer(policy_config(session.description(), config, session.steps() - 1),
+                              pl::EpisodeRewarder(config.reward, session.human_reference(), session.reward_settings()));
+  if (has_checkpoint) trainer.load_checkpoint(out / RunFiles::checkpoint);
+  const int done = trainer.episodes_done();
+  TrainingLog log(out / RunFiles::log, done, request.resume);
+  pl::RewardWindowSelector selector(config.explore_episodes, k_selection_window);
+  for (std::size_t k = 0; k < log.kept_rewards().size(); ++k) selector.add(static_cast<int>(k) + 1, log.kept_rewards()[k]);
+  TrajectoryLog trajectories(out / RunFiles::trajectories, done, request.resume, session.human_centroids_px());
+  const std::string name = config.task + "/" + pl::reward_name(config.reward);
+  const std::string unit = session.description().success_unit;
+  progress << "hudor-train [" << name << "]: " << session.steps() << " steps an episode, " << session.human_reference().tracks.num_points()
+           << " tracked points, episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), -> "
+           << out.string() << "\n";
+
+  TrainingOutcome outcome;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  for (int episode = done + 1; episode <= request.episodes && !stop_requested(); ++episode) {
+    const auto t0 = Clock::now();
+    const auto objects = config.fixed_start ? session.demo_objects() : session.sample_objects(training_start_seed(config.seed, episode));
+    const std::string what = "episode " + std::to_string(episode);
+    const auto result = session.run(objects, &trainer.policy(), pl::ResidualMode::explore, config.spatial_offset, what);
+    if (!result.rollout.refusals.empty())
+      progress << "hudor-train [" << name << "] " << what << ": the safety layer refused " << result.rollout.refusals.size()
+               << " commands; the first: " << result.rollout.refusals.front() << "\n";
+    pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
+    s.episode_s = pl::internal::seconds_since(t0);
+    log.append(s);
+    const bool selected = episode == 1 || episode % 10 == 0 || episode == request.episodes;
+    if (selected) trajectories.add(episode, centroids_px(result.rollout.tracks), session.true_object_px(result));
+    if (selected && request.save_frames) {
+      const fs::path dir = out / "frames" / ("episode_" + std::to_string(episode));
+      create_folder<ExperimentError>(dir, "frames");
+      for (std::size_t k = 0; k < result.rollout.frames.size(); ++k)
+        write_atomically<ExperimentError>(dir / retarget::image_frame_name(static_cast<int>(k), ".png"), [&](const fs::path& tmp) {
+          if (!cv::imwrite(tmp.string(), result.rollout.frames[k])) throw ExperimentError(tmp.string() + ": cannot write the frame");
+        });
+    }
+    if (selector.add(episode, s.reward)) {  // before the checkpoint: a kill in between replays this episode
+      trainer.save_checkpoint(out / RunFiles::best_checkpoint);
+      write_best(out / RunFiles::best, selector.best_episode(), selector.best_mean(), selector.window());
+    }
+    trainer.save_checkpoint(out / RunFiles::checkpoint);  // the safe point: logs and checkpoint agree
+    const double per_episode = pl::internal::seconds_since(start) / (episode - done);
+    if (!request.quiet || episode == request.episodes)
+      progress << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
+               << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "
+               << std::setprecision(2) << s.episode_s << " s/episode (physics " << s.times.physics_s << ", render " << s.times.render_s
+               << ", tracking " << s.times.tracking_s << ", reward " << s.reward_s << ", learning " << s.learning_s << ")  ETA "
+               << pl::format_duration(per_episode * (request.episodes - episode)) << std::defaultfloat << "\n";
+  }
+  outcome.episodes_done = trainer.episodes_done();
+  outcome.stopped_by_signal = outcome.episodes_done < request.episodes ? stop_signal() : 0;
+  if (outcome.stopped_by_signal == 0) {
+    if (selector.best_episode() == 0) {  // no full window of learning episodes: the last policy is the one kept
+      trainer.save_checkpoint(out / RunFiles::best_checkpoint);
+      write_best(out / RunFiles::best, trainer.episodes_done(), 0.0, 0);
+    }
+    write_training_plots(out, name, unit, simulated_human_measure(config.demo_dir));
+  }
+  return outcome;
+}
+
+}  // namespace hudor::experiment

@@ -1,0 +1,159 @@
+// The experiment stage's run files: the CSV logs of a training run (kept up to the checkpoint on
+// resume, whatever a kill left after it), their strict re-reading for the plots, run.json with what a
+// resume must match, and the command-line parser's bounds.
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "hudor/experiment/arguments.hpp"
+#include "hudor/experiment/run_config.hpp"
+#include "hudor/experiment/run_log.hpp"
+#include "hudor_test_support.hpp"
+
+namespace fs = std::filesystem;
+namespace ex = hudor::experiment;
+
+namespace {
+
+std::vector<std::string> lines_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::string text_of(const fs::path& file) { return hudor::test::file_bytes(file); }
+
+fs::path fresh_dir(const std::string& name) { return hudor::test::fresh_scratch_dir(name); }
+
+void write_log(const fs::path& csv, int episodes) {
+  ex::TrainingLog log(csv, 0, false);
+  for (int e = 1; e <= episodes; ++e) {
+    hudor::pipeline::EpisodeSummary s;
+    s.episode = e;
+    s.reward = -e;
+    log.append(s);
+  }
+}
+
+ex::Arguments parse(std::vector<std::string> words, std::set<std::string> values, std::set<std::string> switches = {}) {
+  std::vector<char*> argv{const_cast<char*>("app")};
+  for (std::string& w : words) argv.push_back(w.data());
+  return ex::Arguments(static_cast<int>(argv.size()), argv.data(), std::move(values), std::move(switches));
+}
+
+}  // namespace
+
+TEST_CASE("the training log keeps the checkpoint's episodes on resume and drops later rows") {
+  const fs::path csv = fresh_dir("experiment_log") / "train_log.csv";
+  write_log(csv, 4);
+  {
+    const ex::TrainingLog resumed(csv, 3);  // the checkpoint holds 3 episodes
+    CHECK(resumed.kept_rewards() == std::vector<double>{-1.0, -2.0, -3.0});  // what the best-policy selector restarts from
+  }
+  const auto lines = lines_of(csv);
+  REQUIRE(lines.size() == 4);
+  CHECK(lines[0] == ex::k_training_log_header);
+  CHECK(lines[3].rfind("3,", 0) == 0);
+  // A log with fewer episodes than the checkpoint is refused, naming the file, and left as it was.
+  const std::string before = text_of(csv);
+  CHECK_THROWS_WITH(ex::TrainingLog(csv, 5), Catch::Contains(csv.string()) && Catch::Contains("holds 3 episodes"));
+  CHECK(text_of(csv) == before);
+}
+
+TEST_CASE("a line a kill cut short is dropped on resume, even one that reads as an earlier episode") {
+  const fs::path csv = fresh_dir("experiment_cut") / "train_log.csv";
+  write_log(csv, 12);
+  { ex::TrainingLog resumed(csv, 11); }
+  // Episode 12's row was being appended when the kill came: only "1" of "12,..." reached the file.
+  std::ofstream(csv, std::ios::app) << "1";
+  { ex::TrainingLog resumed(csv, 11); }
+  const auto lines = lines_of(csv);
+  REQUIRE(lines.size() == 12);
+  CHECK(lines.back().rfind("11,", 0) == 0);
+}
+
+TEST_CASE("the trajectory log of a resumed run keeps its logged episodes and rewrites the human's") {
+  const fs::path csv = fresh_dir("experiment_trajectories") / "trajectories.csv";
+  const std::vector<Eigen::Vector2d> human{{1, 2}, {3, 4}}, robot{{5, 6}, {7, 8}};
+  {
+    ex::TrajectoryLog log(csv, 0, false, human);
+    log.add(1, robot, robot);
+    log.add(10, robot);
+  }
+  // A kill before the first episode's checkpoint of a resumed run (issue 14: the file was left empty).
+  { ex::TrajectoryLog resumed(csv, 9, true, human); }
+  auto lines = lines_of(csv);
+  REQUIRE(lines.size() == 5);
+  CHECK(lines[0] == ex::k_trajectory_log_header);
+  CHECK(lines[1] == "0,0,1,2,,");
+  CHECK(lines[3] == "1,0,5,6,5,6");
+  // Resumed again, from the same file: nothing lost.
+  { ex::TrajectoryLog again(csv, 9, true, human); }
+  CHECK(lines_of(csv) == lines);
+}
+
+TEST_CASE("a resumed log that is missing, not a log, or has a malformed row is refused naming the file and line") {
+  const fs::path dir = fresh_dir("experiment_bad_log");
+  CHECK_THROWS_WITH(ex::TrainingLog(dir / "train_log.csv", 2), Catch::Contains("train_log.csv") && Catch::Contains("missing"));
+  std::ofstream(dir / "train_log.csv") << "";
+  CHECK_THROWS_WITH(ex::TrainingLog(dir / "train_log.csv", 2), Catch::Contains("line 1 is not the header"));
+  std::ofstream(dir / "train_log.csv") << ex::k_training_log_header << "\nx,1\n";
+  CHECK_THROWS_WITH(ex::TrainingLog(dir / "train_log.csv", 2), Catch::Contains("line 2"));
+  fs::create_directories(dir / "folder.csv");
+  CHECK_THROWS_WITH(ex::TrainingLog(dir / "folder.csv", 2), Catch::Contains("folder.csv") && Catch::Contains("directory"));
+}
+
+TEST_CASE("a log value that is not a finite number is refused for the plots, naming the line and column") {
+  const fs::path csv = fresh_dir("experiment_plot_values") / "train_log.csv";
+  write_log(csv, 2);
+  std::string text = text_of(csv);
+  text.replace(text.find("\n2,-2,") + 1, 5, "2,nan,");
+  std::ofstream(csv) << text;
+  const ex::LogRows rows = ex::read_log(csv, ex::k_training_log_header, 1);
+  CHECK_THROWS_WITH(ex::log_number(csv, rows, 1, 1, "reward"), Catch::Contains("line 3") && Catch::Contains("'reward'"));
+}
+
+TEST_CASE("run.json records the demonstration's hash and a resume must match every setting but the folder") {
+  const fs::path dir = fresh_dir("experiment_run_json");
+  ex::RunConfig c;
+  c.task = "paper_sliding";
+  c.seed = 7;
+  c.demo_hash = "0123456789abcdef";
+  c.task_hash = "1111111111111111";
+  c.robot_hash = "2222222222222222";
+  c.demo_dir = "runs/demo";
+  c.write(dir / "run.json");
+  const ex::RunConfig read = ex::RunConfig::read(dir / "run.json");
+  CHECK(read.difference(c).empty());
+  CHECK(read.demo_hash == c.demo_hash);
+  ex::RunConfig moved = c;
+  moved.demo_dir = "elsewhere/demo";  // a moved copy is the same demonstration
+  CHECK(read.difference(moved).empty());
+  ex::RunConfig other = c;
+  other.demo_hash = "fedcba9876543210";
+  CHECK_THAT(read.difference(other), Catch::Contains("demo_hash"));
+  std::ofstream(dir / "run.json") << R"({"format": "hudor-run", "version": 3})";
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'version'"));
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "absent.json"), Catch::Contains("absent.json"));
+}
+
+TEST_CASE("a size argument beyond its bound is refused with the bound in the message") {
+  const ex::Arguments args = parse({"--configs", "100000", "--grid", "30000", "--rate", "1e9"}, {"--configs", "--grid", "--rate"});
+  CHECK_THROWS_WITH(args.integer("--configs", 10, 1, ex::SizeBounds::configs), Catch::Contains("--configs") && Catch::Contains("1000]"));
+  CHECK_THROWS_WITH(args.integer("--grid", 50, 2, ex::SizeBounds::grid), Catch::Contains("--grid '30000'") && Catch::Contains("500]"));
+  CHECK_THROWS_WITH(args.positive_at_most("--rate", 5, ex::SizeBounds::rate_hz), Catch::Contains("at most 1000"));
+}
+
+TEST_CASE("--help anywhere asks for the usage, a repeated or unknown option is refused") {
+  CHECK_THROWS_AS(parse({"--grid", "3", "--help"}, {"--grid"}), ex::HelpRequested);
+  CHECK_THROWS_WITH(parse({"--json", "--json"}, {}, {"--json"}), Catch::Contains("given twice"));
+  CHECK_THROWS_WITH(parse({"--bogus"}, {}), Catch::Contains("'--bogus'"));
+  CHECK_THROWS_WITH(parse({"--align", "dtw"}, {"--align"}).choice("--align", "truncate", {"truncate", "resample"}),
+                    Catch::Contains("'dtw'") && Catch::Contains("truncate, resample"));
+}
