@@ -11,6 +11,8 @@
 #include <limits>
 #include <string>
 
+#include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "hudor/policy/policy.hpp"
@@ -302,16 +304,23 @@ TEST_CASE("a failed save leaves the previous checkpoint intact", "[policy][check
   const auto path = temp_path("intact.ckpt");
   agent.save_checkpoint(path);
   const auto size = std::filesystem::file_size(path);
-  // Block the temporary file's name with a directory, so the save fails before the rename.
-  const std::filesystem::path blocker = path.string() + ".tmp." + std::to_string(::getpid());
-  std::filesystem::create_directories(blocker);
   PointMass env;
   std::uint64_t episode = 0;
   Eigen::Vector4f obs = env.reset(0);
   train(agent, env, episode, obs, 30);
+  // The process may write only half a checkpoint per file (SIGXFSZ ignored: the write fails with
+  // EFBIG instead), so the save fails while writing its temporary, before the rename.
+  ::signal(SIGXFSZ, SIG_IGN);
+  rlimit old_limit{};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &old_limit) == 0);
+  rlimit limit = old_limit;
+  limit.rlim_cur = static_cast<rlim_t>(size / 2);
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &limit) == 0);
   CHECK_THROWS_AS(agent.save_checkpoint(path), PolicyError);
-  std::filesystem::remove(blocker);
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &old_limit) == 0);
   CHECK(std::filesystem::file_size(path) == size);
+  for (const auto& entry : std::filesystem::directory_iterator(path.parent_path()))  // no temporary left
+    CHECK(entry.path().filename().string().find(path.stem().string() + ".tmp-") != 0);
   DrqV2<float> reloaded(point_mass_config());
   reloaded.load_checkpoint(path);
   CHECK(reloaded.step() == 0);
