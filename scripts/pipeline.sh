@@ -13,7 +13,8 @@ hudor_run_task() {
   [ -n "${HUDOR_TASKS_DIR:-}" ] && tasks_flag=(--tasks "$HUDOR_TASKS_DIR")
   if [ -e "$dir" ]; then
     # An earlier run's outputs are kept, renamed aside (never deleted or overwritten).
-    local kept="$dir.$(date +%Y%m%d-%H%M%S)"
+    local kept="$dir.$(date +%Y%m%d-%H%M%S)" n=1
+    while [ -e "$kept" ]; do kept="$dir.$(date +%Y%m%d-%H%M%S).$n"; n=$((n + 1)); done  # two calls in one second
     mv "$dir" "$kept"
     echo "== [$task] the earlier run in $dir is kept as $kept"
   fi
@@ -23,19 +24,17 @@ hudor_run_task() {
   echo "== [$task] open-loop replay of the retargeted demonstration"
   "$build/examples/hudor_replay/hudor-replay" --demo "$demo" "${tasks_flag[@]}"
   echo "== [$task] residual RL, $episodes episodes per reward ($jobs at a time); logs, checkpoints, plots in $dir/runs/"
-  local reward running=0 failed=0
+  # At most JOBS at a time; each training's own status is collected by its pid (wait -n can miss a
+  # job that ended before it was called, and then reported a failure when none had failed).
+  local reward pid pids=() failed=0
   for reward in $rewards; do
+    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do sleep 1; done
     "$build/examples/hudor_train/hudor-train" --demo "$demo" --out "$dir/runs/$reward" --reward "$reward" \
       --episodes "$episodes" --explore-episodes "$((episodes / 2))" --seed "$seed" "${tasks_flag[@]}" &
-    running=$((running + 1))
-    if [ "$running" -ge "$jobs" ]; then
-      wait -n || failed=1
-      running=$((running - 1))
-    fi
+    pids+=($!)
   done
-  while [ "$running" -gt 0 ]; do
-    wait -n || failed=1
-    running=$((running - 1))
+  for pid in "${pids[@]}"; do
+    wait "$pid" || failed=1
   done
   if [ "$failed" -ne 0 ]; then
     echo "hudor_run_task: a training run of $task failed" >&2

@@ -1,6 +1,8 @@
 // scripts/pipeline.sh's hudor_run_task, with stand-ins for the apps that record how they were
 // called: a second call keeps what the first wrote, renamed aside (issue 14: it deleted the task's
-// folder on every call), and a failed training fails the call.
+// folder on every call), a failed training fails the call, and trainings that all succeed never
+// fail it (wait -n missed a training that ended before it was called: 3 of 40 calls with these
+// stand-ins failed).
 
 #include <sys/wait.h>
 
@@ -9,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <catch2/catch.hpp>
 
@@ -92,5 +95,18 @@ TEST_CASE("pipeline.sh fails when one of the trainings fails, and evaluates noth
   CHECK(count(calls, "hudor-train") == 3);
   CHECK(count(calls, "hudor-eval") == 0);
   CHECK_THAT(read_text(scratch / "script.out"), Catch::Contains("a training run of paper_sliding failed"));
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("pipeline.sh never reports a failed training when every training succeeded") {
+  const fs::path scratch = hudor::test::process_scratch_dir("hudor_test_pipeline_script_success"), build = scratch / "build";
+  for (const auto& [folder, name] : {std::pair<std::string, std::string>{"hudor_make_demo", "hudor-make-demo"}, {"hudor_replay", "hudor-replay"},
+                                     {"hudor_train", "hudor-train"}, {"hudor_eval", "hudor-eval"}})
+    stand_in(build, folder, name, "");
+  for (int call = 0; call < 15; ++call) {
+    INFO("call " << call << ": " << read_text(scratch / "script.out"));
+    REQUIRE(run_task(scratch, build, "0") == 0);
+  }
+  CHECK(count(read_text(scratch / "calls.log"), "hudor-eval") == 15);
   fs::remove_all(scratch);
 }
