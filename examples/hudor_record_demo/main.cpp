@@ -1,19 +1,21 @@
 // hudor-record-demo --out DIR --calibration FILE [--duration S] [--wait S] [--task NAME]
-//                   [--fingertips TOPIC] [--image TOPIC] [--camera-info TOPIC]
+//                   [--fingertips TOPIC] [--image TOPIC] [--camera-info TOPIC] [--force]
 // Records a human demonstration from ROS (the headset's fingertips as geometry_msgs/PoseArray in
 // the headset frame: index, middle, ring, thumb; the camera's Image and CameraInfo; see
 // include/hudor/ros/demonstration_recorder.hpp) into DIR in the demonstration format, which
 // hudor-retarget and hudor-train read. Stops --duration seconds after the first fingertip sample,
-// or on Ctrl-C. Prints its counts once a second.
+// or on Ctrl-C (SIGINT or SIGTERM: the recording is finished and kept). Prints its counts once a second.
+// The recording is written into a staging folder beside DIR and renamed into place when finished:
+// DIR holds a whole demonstration or nothing (an error leaves no folder); a DIR that holds files is
+// refused unless --force.
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <iostream>
 #include <thread>
 
-#include "../common/arguments.hpp"
-#include "../common/run_main.hpp"
+#include "hudor/core/cleanup.hpp"
+#include "hudor/core/files.hpp"
+#include "hudor/experiment/app_main.hpp"
 #include "hudor/retarget/calibration.hpp"
 #include "hudor/ros/demonstration_recorder.hpp"
 
@@ -21,15 +23,13 @@ namespace {
 
 constexpr const char* k_usage =
     "usage: hudor-record-demo --out DIR --calibration FILE [--duration S] [--wait S] [--task NAME]"
-    " [--fingertips TOPIC] [--image TOPIC] [--camera-info TOPIC]";
-
-std::atomic<bool> interrupted{false};
+    " [--fingertips TOPIC] [--image TOPIC] [--camera-info TOPIC] [--force]";
 
 int run(int argc, char** argv) {
-  const hudor::apps::Arguments args(argc, argv, {"--out", "--calibration", "--duration", "--wait", "--task", "--fingertips", "--image", "--camera-info"},
-                                    {});
+  const hudor::experiment::Arguments args(argc, argv, {"--out", "--calibration", "--duration", "--wait", "--task", "--fingertips", "--image", "--camera-info"},
+                                    {"--force"});
   hudor::ros::RecorderOptions options;
-  options.out_dir = args.required("--out");
+  const std::filesystem::path out = args.required("--out");
   options.calibration = hudor::retarget::load_calibration(args.required("--calibration"));
   options.task = args.text("--task", "");
   options.fingertip_topic = args.text("--fingertips", options.fingertip_topic);
@@ -37,16 +37,17 @@ int run(int argc, char** argv) {
   options.camera.info = args.text("--camera-info", options.camera.info);
   const double duration_s = args.positive("--duration", 1e9);
   const double wait_s = args.positive("--wait", 30.0);
+  hudor::StagedDirectory staged(out, args.has("--force"), "--out");
+  options.out_dir = staged.path();
 
   hudor::ros::Node node("hudor_record_demo");
   hudor::ros::DemonstrationRecorder recorder(node, options);
-  std::signal(SIGINT, [](int) { interrupted = true; });
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
   std::cerr << "hudor-record-demo: waiting for " << options.fingertip_topic << " and " << options.camera.image << "\n";
   auto first_sample = Clock::time_point::max();
   auto next_report = started + std::chrono::seconds(1);
-  while (!interrupted) {
+  while (!hudor::stop_requested()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const auto now = Clock::now();
     const hudor::ros::RecorderCounts c = recorder.counts();
@@ -61,12 +62,13 @@ int run(int argc, char** argv) {
     }
   }
   const hudor::retarget::Demonstration demo = recorder.finish();
+  staged.commit();
   const hudor::ros::RecorderCounts c = recorder.counts();
   std::cout << "hudor-record-demo: " << c.fingertip_samples << " fingertip samples over " << demo.pinch.end_s - demo.pinch.start_s << " s, "
-            << c.frames << " frames, " << c.dropped << " messages dropped (stamp 0 or out of order) -> " << options.out_dir.string() << "\n";
+            << c.frames << " frames, " << c.dropped << " messages dropped (stamp 0 or out of order) -> " << out.string() << "\n";
   return 0;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) { return hudor::apps::run_main("hudor-record-demo", k_usage, argc, argv, run); }
+int main(int argc, char** argv) { return hudor::experiment::run_main("hudor-record-demo", k_usage, argc, argv, run, hudor::experiment::Signals::stop_at_safe_point); }

@@ -128,6 +128,8 @@ TEST_CASE("ros: hudor-record-demo writes the published fingertips and frames, wi
   CHECK(demo.intrinsics.width_px == 64);
   CHECK(demo.intrinsics.fy_px == 51.0);
   CHECK(demo.intrinsics.distortion.size() == 5);
+  // Recorded beside --out and renamed into place: no staging folder is left.
+  for (const auto& entry : fs::directory_iterator(dir)) CHECK(entry.path().filename().string().find(".tmp-") == std::string::npos);
 
   hudor::test::ChildProcess retarget({HUDOR_RETARGET_EXE, "--demo", (dir / "demo").string(), "--calibration", calibration.string(), "--out",
                                       (dir / "trajectory.csv").string()});
@@ -151,4 +153,16 @@ TEST_CASE("ros: hudor-record-demo never records over an existing folder", "[ros]
   std::string text;
   std::getline(notes, text);
   CHECK(text == "mine");
+}
+
+TEST_CASE("ros: hudor-record-demo leaves no folder when the recording fails", "[ros][apps]") {
+  hudor::test::RosMaster master;
+  const fs::path dir = hudor::test::process_scratch_dir("hudor_record_demo_failed");
+  fs::remove_all(dir / "demo");
+  // Nothing is published: no fingertip sample within --wait.
+  hudor::test::ChildProcess recorder({HUDOR_RECORD_DEMO_EXE, "--out", (dir / "demo").string(), "--calibration",
+                                      identity_calibration(dir).string(), "--wait", "1", "--duration", "1"});
+  CHECK(recorder.wait(30.0) == 1);
+  CHECK_FALSE(fs::exists(dir / "demo"));
+  for (const auto& entry : fs::directory_iterator(dir)) CHECK(entry.path().filename().string().find(".tmp-") == std::string::npos);
 }
