@@ -1,5 +1,6 @@
 // hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--episodes N]
-//             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--seed S] [--resume] [--no-offset] [--fixed-start]
+//             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--validate-every N] [--validate-episodes M]
+//             [--seed S] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
 // Online residual RL in the task's MuJoCo scene from one (simulated) human demonstration: each
 // episode replays the retargeted fingertip trajectory plus the policy's residual, tracks the
@@ -7,13 +8,16 @@
 // updates the policy. Writes to --out: run.json (the settings and the demonstration's hash),
 // train_log.csv (one row an episode), checkpoint.bin (after every episode; --resume continues from
 // it, also after a kill), best_checkpoint.bin and best.json (the policy at the end of the
-// k_selection_window learning episodes with the highest mean training reward, what hudor-eval
-// evaluates by default), trajectories.csv (the object's image trajectory of the human and of
+// k_selection_window learning episodes with the highest mean training reward, or with
+// --validate-every N the validated policy with the highest mean reward: every N learning episodes
+// the policy's mean action plays M validation starts, default 10, never the evaluation's, logged in
+// validation.csv; what hudor-eval evaluates by default), trajectories.csv (the object's image trajectory of the human and of
 // selected episodes) and reward.png, measure.png, trajectory.png. SIGINT/SIGTERM stop it after the
 // running episode (exit status 130/143); docs/reliability.md says what it promises.
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "hudor/core/cleanup.hpp"
@@ -28,12 +32,13 @@ using Robot = hudor::robots::JacoAllegro;
 namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
-    "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--seed S]"
-    " [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
+    "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
+    " [--validate-every N] [--validate-episodes M] [--seed S] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
 
 int run(int argc, char** argv) {
   const ex::Arguments args(argc, argv,
-                           {"--demo", "--out", "--reward", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--seed", "--grid",
+                           {"--demo", "--out", "--reward", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--validate-every",
+                            "--validate-episodes", "--seed", "--grid",
                             "--tasks", "--robot"},
                            {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames"});
   ex::TrainingRequest request;
@@ -43,9 +48,11 @@ int run(int argc, char** argv) {
   request.config.explore_episodes = args.integer("--explore-episodes", 10, 0, ex::SizeBounds::episodes);
   request.config.updates_per_step = args.integer("--updates-per-step", request.config.updates_per_step, 1, 64);
   const std::string episode_end = args.text("--episode-end", "bootstrap");
-  if (episode_end != "bootstrap" && episode_end != "terminal")
-    throw ex::ArgumentError("option --episode-end: '" + episode_end + "' is neither bootstrap nor terminal");
-  request.config.terminal_episode_end = episode_end == "terminal";
+  const std::optional<bool> terminal = ex::parse_terminal_episode_end(episode_end);
+  if (!terminal) throw ex::ArgumentError("option --episode-end: '" + episode_end + "' is neither bootstrap nor terminal");
+  request.config.terminal_episode_end = *terminal;
+  request.config.validate_every = args.integer("--validate-every", request.config.validate_every, 0, ex::SizeBounds::episodes);
+  request.config.validate_episodes = args.integer("--validate-episodes", request.config.validate_episodes, 1, ex::SizeBounds::configs);
   request.config.spatial_offset = !args.has("--no-offset");
   request.config.fixed_start = args.has("--fixed-start");
   request.episodes = args.integer("--episodes", 60, 1, ex::SizeBounds::episodes);

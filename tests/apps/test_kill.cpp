@@ -1,7 +1,7 @@
 // The kill test (issue 14): hudor-train is killed with SIGKILL at random instants, again and again,
 // each time resumed with --resume (or started again when the kill came before its run.json), until
 // it has been killed at least 30 times and has finished. Its folder must then equal that of a run
-// never interrupted: the checkpoints (the last and the kept best) and the trajectory log byte for byte, the training log in every
+// never interrupted: the checkpoints (the last and the kept best), the trajectory and validation logs byte for byte, the training log in every
 // column but the timings, the plots' data, and no file more or less (no temporary left behind).
 // The instants are drawn from a fixed seed over half the uninterrupted run's duration, so kills
 // land in the start-up, in episodes, in log and checkpoint writes and in the plots.
@@ -33,7 +33,7 @@ constexpr int k_min_kills = 30;
 
 std::string train(const fs::path& out) {
   return quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(HUDOR_FIXTURE_DEMO) + " --out " + quoted(out) + " --episodes " +
-         std::to_string(k_episodes) + " --explore-episodes 2 --seed 5 --grid 10 --quiet";
+         std::to_string(k_episodes) + " --explore-episodes 2 --validate-every 3 --validate-episodes 1 --seed 5 --grid 10 --quiet";
 }
 
 std::vector<std::string> cells(const std::string& line) {
@@ -98,7 +98,7 @@ TEST_CASE("a training run killed at random instants at least 30 times and resume
   std::sort(names.begin(), names.end());
   std::sort(reference_names.begin(), reference_names.end());
   CHECK(names == reference_names);
-  for (const char* file : {"checkpoint.bin", "best_checkpoint.bin", "best.json", "trajectories.csv", "run.json", "reward.dat", "measure.dat", "trajectory.dat"}) {
+  for (const char* file : {"checkpoint.bin", "best_checkpoint.bin", "best.json", "trajectories.csv", "validation.csv", "run.json", "reward.dat", "measure.dat", "trajectory.dat"}) {
     INFO(file);
     CHECK(read_text(killed / file) == read_text(straight / file));
   }

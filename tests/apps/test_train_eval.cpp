@@ -99,6 +99,51 @@ TEST_CASE("a run stopped after 2 episodes and resumed to 4 repeats the straight 
     }
 }
 
+TEST_CASE("a validated run keeps the policy whose mean action scored the highest mean reward on the validation starts") {
+  const Fixture& f = fixture();
+  REQUIRE(f.train.exit_code == 0);
+  const fs::path out = f.scratch / "validated";
+  // 1 exploring episode, then a validation on 2 starts after every learning episode: 2, 3 and 4.
+  const Run r = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(f.demo) + " --out " + quoted(out) +
+                        " --episodes 4 --validate-every 1 --validate-episodes 2" + k_budget,
+                    f.scratch);
+  INFO("stderr: " << r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.find("validation after episode 4: mean reward") != std::string::npos);
+  const auto rows = csv_rows(out / "validation.csv");
+  REQUIRE(rows.size() == 7);
+  CHECK(rows[0] == std::vector<std::string>{"episode", "start", "seed", "reward", "success", "measure"});
+  double best_mean = -1e300;
+  int best_episode = 0;
+  for (int v = 0; v < 3; ++v) {
+    const auto& a = rows[static_cast<std::size_t>(1 + 2 * v)];
+    const auto& b = rows[static_cast<std::size_t>(2 + 2 * v)];
+    CHECK(a[0] == std::to_string(2 + v));
+    CHECK(b[0] == a[0]);
+    CHECK(a[1] == "0");
+    CHECK(b[1] == "1");
+    CHECK(a[2] == "1000000");  // the validation starts: never the evaluation's (seeds 1000 + i)
+    CHECK(b[2] == "1000001");
+    const double mean = (std::stod(a[3]) + std::stod(b[3])) / 2;
+    if (mean > best_mean) {
+      best_mean = mean;
+      best_episode = 2 + v;
+    }
+  }
+  const nlohmann::json best = nlohmann::json::parse(read_text(out / "best.json"));
+  CHECK(best.at("episode") == best_episode);
+  CHECK(best.at("validation_mean_reward").get<double>() == Approx(best_mean).epsilon(1e-6));
+  CHECK(best.at("selected_by").get<std::string>().find("validation starts") != std::string::npos);
+  const nlohmann::json settings = nlohmann::json::parse(read_text(out / "run.json"));
+  CHECK(settings.at("validate_every") == 1);
+  CHECK(settings.at("validate_episodes") == 2);
+  // Validation plays the policy's mean action and teaches it nothing: the training episodes are the unvalidated run's.
+  const auto plain = csv_rows(f.run / "train_log.csv"), validated = csv_rows(out / "train_log.csv");
+  REQUIRE(validated.size() == plain.size());
+  for (std::size_t row = 1; row < plain.size(); ++row)
+    for (const std::size_t column : {0, 1, 2, 3, 4, 16, 17, 18}) CHECK(validated[row][column] == plain[row][column]);
+}
+
 TEST_CASE("hudor-eval prints one JSON row per method with the protocol's fields") {
   const Fixture& f = fixture();
   REQUIRE(f.train.exit_code == 0);
@@ -177,6 +222,8 @@ TEST_CASE("hudor-train and hudor-eval refuse bad arguments with one line naming 
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch / "nowhere") + " --out " + quoted(scratch / "x"), "nowhere", 2},
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --bogus 1", "--bogus", 2},
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --episode-end forever", "'forever'", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --validate-every -1", "--validate-every", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --validate-episodes 0", "--validate-episodes", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods replay,dtw", "'dtw'", 1},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods hudor", "--runs", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --configs -3", "--configs", 2},

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "hudor/experiment/arguments.hpp"
 #include "hudor/experiment/run_config.hpp"
@@ -119,6 +120,30 @@ TEST_CASE("a log value that is not a finite number is refused for the plots, nam
   CHECK_THROWS_WITH(ex::log_number(csv, rows, 1, 1, "reward"), Catch::Contains("line 3") && Catch::Contains("'reward'"));
 }
 
+TEST_CASE("the validation log keeps the validations of the checkpoint's episodes and refuses an incomplete one") {
+  const fs::path csv = fresh_dir("experiment_validation") / "validation.csv";
+  {
+    ex::ValidationLog log(csv, 0, false, 2);
+    CHECK(log.kept_means().empty());
+    log.append(5, {{0, 1000000, -4.0, false, 0.1}, {1, 1000001, -2.0, true, 3.5}});
+    log.append(10, {{0, 1000000, -1.0, true, 4.0}, {1, 1000001, -3.0, false, 0.0}});
+  }
+  {
+    // The checkpoint holds 9 episodes (a kill came after episode 10's validation, before its checkpoint).
+    const ex::ValidationLog resumed(csv, 9, true, 2);
+    REQUIRE(resumed.kept_means().size() == 1);
+    CHECK(resumed.kept_means()[0].episode == 5);
+    CHECK(resumed.kept_means()[0].mean_reward == Approx(-3.0));  // what the validation selector restarts from
+  }
+  auto lines = lines_of(csv);
+  REQUIRE(lines.size() == 3);
+  CHECK(lines[0] == ex::k_validation_log_header);
+  CHECK(lines[2] == "5,1,1000001,-2,1,3.5");
+  // A validation with fewer rows than the run's starts is refused naming the file and the line.
+  std::ofstream(csv, std::ios::app) << "7,0,1000000,-1,0,0\n";
+  CHECK_THROWS_WITH(ex::ValidationLog(csv, 9, true, 2), Catch::Contains(csv.string()) && Catch::Contains("line 4") && Catch::Contains("1 rows"));
+}
+
 TEST_CASE("run.json records the demonstration's hash and a resume must match every setting but the folder") {
   const fs::path dir = fresh_dir("experiment_run_json");
   ex::RunConfig c;
@@ -141,6 +166,17 @@ TEST_CASE("run.json records the demonstration's hash and a resume must match eve
   std::ofstream(dir / "run.json") << R"({"format": "hudor-run", "version": 3})";
   CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'version'"));
   CHECK_THROWS_WITH(ex::RunConfig::read(dir / "absent.json"), Catch::Contains("absent.json"));
+  // Runs from before validation (no validate_every) read as unvalidated; a negative period is refused.
+  nlohmann::json j = c.to_json();
+  CHECK(j.at("validate_every") == 0);
+  j.erase("validate_every");
+  j.erase("validate_episodes");
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK(ex::RunConfig::read(dir / "run.json").validate_every == 0);
+  j["validate_every"] = -2;
+  j["validate_episodes"] = 3;
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'validate_every' = -2"));
 }
 
 TEST_CASE("a size argument beyond its bound is refused with the bound in the message") {

@@ -212,6 +212,28 @@ TEST_CASE("the kept policy ends the window of learning episodes with the best me
   CHECK(short_run.best_episode() == 0);
 }
 
+TEST_CASE("validation is due every k learning episodes and keeps the policy with the best mean validation reward") {
+  // 3 exploring episodes, then a validation after every 4 learning episodes: 7, 11, 15, ...
+  pl::ValidationSelector selector(3, 4);
+  std::vector<int> due;
+  for (int e = 1; e <= 20; ++e)
+    if (selector.due(e)) due.push_back(e);
+  CHECK(due == std::vector<int>{7, 11, 15, 19});
+  CHECK(selector.best_episode() == 0);
+  CHECK(selector.add(7, -5.0));
+  CHECK(selector.add(11, -2.0));
+  CHECK_FALSE(selector.add(15, -2.0));  // a tie keeps the earlier policy
+  CHECK_FALSE(selector.add(19, -3.0));
+  CHECK(selector.best_episode() == 11);
+  CHECK(selector.best_mean() == Approx(-2.0));
+  // Only due episodes, in order, finite means; the settings are in range.
+  CHECK_THROWS_WITH(selector.add(19, -1.0), Catch::Contains("episode 19 is not the next validation after episode 19"));
+  CHECK_THROWS_WITH(selector.add(22, -1.0), Catch::Contains("episode 22 is not the next validation"));
+  CHECK_THROWS_WITH(selector.add(23, std::nan("")), Catch::Contains("non-finite"));
+  CHECK_THROWS_WITH(pl::ValidationSelector(0, 0), Catch::Contains("every = 0"));
+  CHECK_THROWS_WITH(pl::ValidationSelector(-1, 2), Catch::Contains("explore_episodes = -1"));
+}
+
 TEST_CASE("a trainer checkpoint restores the run and refuses to load into another reward") {
   const fs::path dir = hudor::test::process_scratch_dir("pipeline_ckpt");
   const PointTracksf human = moving_tracks(6, 12, Eigen::Vector2f(8.0f, 0.0f));

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,14 @@ namespace hudor::experiment {
   return content_hash<ExperimentError>(file.parent_path(), {file.filename()});
 }
 
+/// The episode-end vocabulary of run.json's 'episode_end' and hudor-train --episode-end: true for
+/// "terminal", false for "bootstrap", nullopt for anything else.
+[[nodiscard]] inline std::optional<bool> parse_terminal_episode_end(const std::string& word) {
+  if (word == "terminal") return true;
+  if (word == "bootstrap") return false;
+  return std::nullopt;
+}
+
 struct RunConfig {
   static constexpr int k_version = 2;
 
@@ -62,6 +71,16 @@ struct RunConfig {
   /// ResidualPolicyConfig::terminal_episode_end: run.json 'episode_end' "terminal", or "bootstrap"
   /// (the reference's) at an episode's end.
   bool terminal_episode_end = false;
+  /// Validation (pipeline::ValidationSelector): after every validate_every learning episodes the
+  /// policy's mean action plays validate_episodes episodes on the validation starts (seeds
+  /// k_validation_seed + i), logged in validation.csv, and best_checkpoint.bin is the policy with
+  /// the highest mean reward there. 0 (the default): the kept policy ends the best window of
+  /// training rewards. Off by default because, measured on the card at demonstration seeds 0 and 1
+  /// (docs/results.md), the validation reward chose no better policy than the window (2 and 1 of 10
+  /// evaluation starts against the window's 2 and 8): one episode's reward varies with the start
+  /// more than between policies. The reference evaluates every 20 episodes on 20.
+  int validate_every = 0;
+  int validate_episodes = 10;
   bool spatial_offset = true; ///< targets shifted by the detected object's offset from the demonstration's
   bool fixed_start = false;   ///< train from the demonstration's own object start only
   int grid_size = 50;
@@ -74,7 +93,8 @@ struct RunConfig {
   [[nodiscard]] nlohmann::json to_json() const {
     return {{"format", "hudor-run"}, {"version", k_version}, {"task", task}, {"reward", pipeline::reward_name(reward)}, {"seed", seed},
             {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step},
-            {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
+            {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"validate_every", validate_every},
+            {"validate_episodes", validate_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
             {"grid_size", grid_size}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
             {"demo_dir", demo_dir}};
   }
@@ -103,9 +123,14 @@ struct RunConfig {
       c.explore_episodes = field(j, "explore_episodes").get<int>();
       c.updates_per_step = j.value("updates_per_step", 1);  // absent in runs from before the setting: 1
       const std::string end = j.value("episode_end", std::string("bootstrap"));  // absent in earlier runs: bootstrap
-      if (end != "terminal" && end != "bootstrap")
-        throw ExperimentError(path.string() + ": field 'episode_end' is '" + end + "', not terminal or bootstrap");
-      c.terminal_episode_end = end == "terminal";
+      const std::optional<bool> terminal = parse_terminal_episode_end(end);
+      if (!terminal) throw ExperimentError(path.string() + ": field 'episode_end' is '" + end + "', not terminal or bootstrap");
+      c.terminal_episode_end = *terminal;
+      c.validate_every = j.value("validate_every", 0);  // absent in earlier runs: no validation
+      c.validate_episodes = j.value("validate_episodes", 0);
+      if (c.validate_every < 0 || (c.validate_every > 0 && c.validate_episodes < 1))
+        throw ExperimentError(path.string() + ": field 'validate_every' = " + std::to_string(c.validate_every) + " with 'validate_episodes' = " +
+                              std::to_string(c.validate_episodes) + ": validation needs every >= 1 and at least 1 episode, or every = 0");
       c.spatial_offset = field(j, "spatial_offset").get<bool>();
       c.fixed_start = field(j, "fixed_start").get<bool>();
       c.grid_size = field(j, "grid_size").get<int>();
@@ -165,6 +190,15 @@ inline void write_best(const std::filesystem::path& path, int episode, double me
   write_file_atomically<ExperimentError>(path, j.dump(2) + "\n");
 }
 
+/// best.json of a validated run: the kept policy had the highest mean reward on the validation starts.
+inline void write_best_validated(const std::filesystem::path& path, int episode, double mean_reward, const RunConfig& run) {
+  const nlohmann::json j = {{"format", "hudor-best"}, {"version", 1}, {"episode", episode},
+                            {"selected_by", "the highest mean reward of the policy's mean action on the validation starts"},
+                            {"window", 0}, {"validate_every", run.validate_every}, {"validate_episodes", run.validate_episodes},
+                            {"validation_mean_reward", mean_reward}};
+  write_file_atomically<ExperimentError>(path, j.dump(2) + "\n");
+}
+
 /// The object start of training episode `episode` (1-based) of a run: reproducible from the seed.
 [[nodiscard]] inline std::uint64_t training_start_seed(std::uint64_t seed, int episode) {
   std::uint64_t z = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(episode) * 0xBF58476D1CE4E5B9ULL + 0x94D049BB133111EBULL;
@@ -175,5 +209,8 @@ inline void write_best(const std::filesystem::path& path, int episode, double me
 
 /// The evaluation protocol's object starts: seeds k_eval_seed + i, i = 0 .. configs-1 (never used in training).
 inline constexpr std::uint64_t k_eval_seed = 1000;
+/// The validation starts of a training run: seeds k_validation_seed + i, i = 0 .. validate_episodes-1
+/// (apart from the evaluation's: SizeBounds::configs bounds both counts, far below the gap).
+inline constexpr std::uint64_t k_validation_seed = 1000000;
 
 }  // namespace hudor::experiment

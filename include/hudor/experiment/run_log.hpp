@@ -7,6 +7,7 @@
 // atomically before appending again, so a run killed at any instant resumes, and its logs then equal
 // an uninterrupted run's.
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -227,6 +228,62 @@ class TrajectoryLog {
   EpisodeLog log_;
 };
 
+inline constexpr const char* k_validation_log_header = "episode,start,seed,reward,success,measure";
+
+/// One validation episode: the policy's mean action from validation start `start` (seed `seed`).
+struct ValidationEpisode {
+  int start = 0;
+  std::uint64_t seed = 0;
+  double reward = 0;     ///< scaled like the training rewards; what selects the kept policy
+  bool success = false;  ///< the task's success measure: for the reader only, never used to select
+  double measure = 0;
+};
+
+/// The mean validation reward of the policy after one episode.
+struct ValidationMean {
+  int episode = 0;
+  double mean_reward = 0;
+};
+
+/// validation.csv: the validation episodes of a run, one row each, the policy's episode first.
+class ValidationLog {
+ public:
+  /// Refuses (ExperimentError naming the file and the line) a resumed log whose validations do
+  /// not each hold `episodes_per_validation` rows.
+  ValidationLog(const std::filesystem::path& path, int episodes_done, bool resume, int episodes_per_validation)
+      : log_(path, k_validation_log_header, episodes_done, resume, {1, false, ""}) {
+    const LogRows& rows = log_.kept();
+    for (std::size_t r = 0; r < rows.rows.size();) {
+      const long episode = *internal::parse_integer(rows.rows[r].front());
+      std::size_t end = r;
+      double sum = 0;
+      for (; end < rows.rows.size() && *internal::parse_integer(rows.rows[end].front()) == episode; ++end)
+        sum += log_number(path, rows, end, 3, "reward");
+      if (static_cast<int>(end - r) != episodes_per_validation)
+        throw ExperimentError(path.string() + ": line " + std::to_string(rows.lines[r]) + ": the validation after episode " + std::to_string(episode) +
+                              " has " + std::to_string(end - r) + " rows, the run validates on " + std::to_string(episodes_per_validation) + " starts");
+      kept_.push_back({static_cast<int>(episode), sum / static_cast<double>(end - r)});
+      r = end;
+    }
+  }
+
+  /// The mean rewards of the validations kept from the log of a resumed run, in order.
+  [[nodiscard]] const std::vector<ValidationMean>& kept_means() const { return kept_; }
+
+  /// Appends the validation of the policy after `episode` (all its rows at once).
+  void append(int episode, const std::vector<ValidationEpisode>& episodes) {
+    std::ostringstream out;
+    for (const ValidationEpisode& v : episodes)
+      out << episode << ',' << v.start << ',' << v.seed << ',' << std::setprecision(9) << v.reward << ',' << (v.success ? 1 : 0) << ',' << v.measure
+          << "\n";
+    log_.append(out.str());
+  }
+
+ private:
+  EpisodeLog log_;
+  std::vector<ValidationMean> kept_;
+};
+
 /// reward.png, measure.png and trajectory.png of a run folder from its logs (each PNG with its data
 /// and gnuplot script beside it): the reward and the success measure per episode (with the mean of
 /// the last 10 and the human's measure when known), and the object's image trajectory of the human
@@ -248,8 +305,30 @@ inline void write_training_plots(const std::filesystem::path& run_dir, const std
     for (std::size_t k = from; k < values.size(); ++k) s += values[k];
     mean.points.emplace_back(episode, s / static_cast<double>(values.size() - from));
   }
-  pipeline::write_plot_png(run_dir / "reward.png", {reward}, {title + ": reward per episode", "episode", "reward"});
+  std::vector<pipeline::PlotSeries> rewards{reward};
   std::vector<pipeline::PlotSeries> measures{measure, mean};
+  const std::filesystem::path validation_file = run_dir / "validation.csv";
+  std::error_code ec;
+  if (std::filesystem::exists(validation_file, ec)) {  // the mean of each validation, at its policy's episode
+    const LogRows validation = read_log(validation_file, k_validation_log_header, 1);
+    pipeline::PlotSeries v_reward{"validation mean (policy's mean action)", {}, "linespoints"}, v_measure = v_reward;
+    std::map<long, std::array<double, 3>> sums;  // reward, measure, count
+    for (std::size_t r = 0; r < validation.rows.size(); ++r) {
+      auto& s = sums[*internal::parse_integer(validation.rows[r][0])];
+      s[0] += log_number(validation_file, validation, r, 3, "reward");
+      s[1] += log_number(validation_file, validation, r, 5, "measure");
+      s[2] += 1;
+    }
+    for (const auto& [episode, s] : sums) {
+      v_reward.points.emplace_back(static_cast<double>(episode), s[0] / s[2]);
+      v_measure.points.emplace_back(static_cast<double>(episode), s[1] / s[2]);
+    }
+    if (!sums.empty()) {
+      rewards.push_back(v_reward);
+      measures.push_back(v_measure);
+    }
+  }
+  pipeline::write_plot_png(run_dir / "reward.png", rewards, {title + ": reward per episode", "episode", "reward"});
   if (human_measure)
     measures.push_back({"human demonstration", {{measure.points.front().first, *human_measure}, {measure.points.back().first, *human_measure}}, "lines"});
   pipeline::write_plot_png(run_dir / "measure.png", measures, {title + ": success measure per episode", "episode", unit});

@@ -1,7 +1,8 @@
 #pragma once
 // A training run of HuDOR's online residual RL in a task session (hudor-train): its folder (run.json,
-// train_log.csv, trajectories.csv, checkpoint.bin, best_checkpoint.bin and best.json, plots), opened
-// new or resumed, and the episode loop. After every episode the log rows are flushed and then the checkpoint is replaced
+// train_log.csv, trajectories.csv, validation.csv, checkpoint.bin, best_checkpoint.bin and best.json,
+// plots), opened new or resumed, and the episode loop with its validations (the policy's mean action
+// on validation starts every validate_every learning episodes; the best of them is kept). After every episode the log rows are flushed and then the checkpoint is replaced
 // atomically: a run killed at any instant resumes with --resume and ends with the same logs and
 // checkpoint as a run never interrupted. SIGINT or SIGTERM (handle_stop_signals with safe points)
 // stops the loop after the episode that is running, with everything consistent.
@@ -46,6 +47,7 @@ struct RunFiles {
   static constexpr const char* best = "best.json";                       ///< which episode best_checkpoint.bin is, and why
   static constexpr const char* log = "train_log.csv";
   static constexpr const char* trajectories = "trajectories.csv";
+  static constexpr const char* validation = "validation.csv";
 };
 
 /// The identity of what a session learns from: the demonstration's, task file's and robot's hashes.
@@ -105,6 +107,26 @@ inline bool open_run_folder(const TrainingRequest& request) {
   return j["measure"].get<double>();
 }
 
+/// The validation of the policy after `episode`: its mean action from each validation start
+/// (seeds k_validation_seed + i), scored with the run's reward.
+template <RobotModel Robot>
+[[nodiscard]] std::vector<ValidationEpisode> validate(sim::TaskSession<Robot>& session, pipeline::ResidualTrainer& trainer, const RunConfig& config,
+                                                      int episode) {
+  std::vector<ValidationEpisode> out;
+  for (int i = 0; i < config.validate_episodes; ++i) {
+    ValidationEpisode v;
+    v.start = i;
+    v.seed = k_validation_seed + static_cast<std::uint64_t>(i);
+    const std::string what = "validation " + std::to_string(i) + " after episode " + std::to_string(episode);
+    const auto result = session.run(session.sample_objects(v.seed), &trainer.policy(), pipeline::ResidualMode::eval, config.spatial_offset, what);
+    v.reward = trainer.score(result.rollout, what);
+    v.success = result.result.success;
+    v.measure = result.result.measure;
+    out.push_back(v);
+  }
+  return out;
+}
+
 /// How a training run ended.
 struct TrainingOutcome {
   int episodes_done = 0;
@@ -127,6 +149,14 @@ TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& r
   TrainingLog log(out / RunFiles::log, done, request.resume);
   pl::RewardWindowSelector selector(config.explore_episodes, k_selection_window);
   for (std::size_t k = 0; k < log.kept_rewards().size(); ++k) selector.add(static_cast<int>(k) + 1, log.kept_rewards()[k]);
+  const bool validated = config.validate_every > 0;
+  std::optional<pl::ValidationSelector> validation;
+  std::optional<ValidationLog> validation_log;
+  if (validated) {
+    validation.emplace(config.explore_episodes, config.validate_every);
+    validation_log.emplace(out / RunFiles::validation, done, request.resume, config.validate_episodes);
+    for (const ValidationMean& m : validation_log->kept_means()) validation->add(m.episode, m.mean_reward);
+  }
   TrajectoryLog trajectories(out / RunFiles::trajectories, done, request.resume, session.human_centroids_px());
   const std::string name = config.task + "/" + pl::reward_name(config.reward);
   const std::string unit = session.description().success_unit;
@@ -158,9 +188,28 @@ TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& r
           if (!cv::imwrite(tmp.string(), result.rollout.frames[k])) throw ExperimentError(tmp.string() + ": cannot write the frame");
         });
     }
-    if (selector.add(episode, s.reward)) {  // before the checkpoint: a kill in between replays this episode
+    // The kept policy before the checkpoint: a kill in between replays this episode.
+    if (!validated && selector.add(episode, s.reward)) {
       trainer.save_checkpoint(out / RunFiles::best_checkpoint);
       write_best(out / RunFiles::best, selector.best_episode(), selector.best_mean(), selector.window());
+    }
+    if (validated && validation->due(episode)) {
+      const std::vector<ValidationEpisode> episodes = validate(session, trainer, config, episode);
+      double mean = 0;
+      int successes = 0;
+      for (const ValidationEpisode& v : episodes) {
+        mean += v.reward / static_cast<double>(episodes.size());
+        successes += v.success;
+      }
+      validation_log->append(episode, episodes);
+      const bool best = validation->add(episode, mean);
+      if (best) {
+        trainer.save_checkpoint(out / RunFiles::best_checkpoint);
+        write_best_validated(out / RunFiles::best, episode, mean, config);
+      }
+      progress << "hudor-train [" << name << "] validation after episode " << episode << ": mean reward " << std::fixed << std::setprecision(3)
+               << mean << (best ? " (the best so far: kept)" : "") << ", " << successes << "/" << episodes.size() << " succeeded"
+               << std::defaultfloat << "\n";
     }
     trainer.save_checkpoint(out / RunFiles::checkpoint);  // the safe point: logs and checkpoint agree
     const double per_episode = pl::internal::seconds_since(start) / (episode - done);
@@ -174,7 +223,7 @@ TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& r
   outcome.episodes_done = trainer.episodes_done();
   outcome.stopped_by_signal = outcome.episodes_done < request.episodes ? stop_signal() : 0;
   if (outcome.stopped_by_signal == 0) {
-    if (selector.best_episode() == 0) {  // no full window of learning episodes: the last policy is the one kept
+    if ((validated ? validation->best_episode() : selector.best_episode()) == 0) {  // nothing selected: the last policy is the one kept
       trainer.save_checkpoint(out / RunFiles::best_checkpoint);
       write_best(out / RunFiles::best, trainer.episodes_done(), 0.0, 0);
     }

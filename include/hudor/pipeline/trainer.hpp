@@ -89,6 +89,14 @@ class ResidualTrainer {
     return s;
   }
 
+  /// The scaled reward total of a rollout the learner does not see (a validation episode after the
+  /// scale is fixed), on the same scale as the training episodes' EpisodeSummary::reward.
+  template <RobotModel Robot>
+  [[nodiscard]] double score(const RolloutRecord<Robot>& rollout, const std::string& what) const {
+    const EpisodeObservations observations{&rollout.frames, &rollout.tracks};
+    return rewarder_.raw_rewards(observations, what).tail(rollout.steps()).sum() * rewarder_.scaler().scale();
+  }
+
   /// Writes the whole run state atomically (temp file, fsync, rename).
   void save_checkpoint(const std::filesystem::path& path) const {
     policy::CheckpointWriter w;
