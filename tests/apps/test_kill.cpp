@@ -75,7 +75,12 @@ TEST_CASE("a training run killed at random instants at least 30 times and resume
     if (running(c)) {
       ::kill(c.pid, SIGKILL);
       const Ending e = wait_for(c);
-      REQUIRE(e.signal == SIGKILL);
+      if (e.signal != SIGKILL) {  // it ended by itself just as the kill came (a busy machine): a finished run
+        INFO("cycle " << cycles << ": ended as it was killed: " << e.err);
+        REQUIRE(e.exit_code == 0);
+        finished = true;
+        continue;
+      }
       ++kills;
       finished = false;  // the run must be resumed to its end after the last kill
       const auto rows = lines_of(killed / "train_log.csv").size();
