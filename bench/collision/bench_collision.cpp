@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "hudor/collision/self_collision.hpp"
-#include "hudor/collision/table_clearance_ik.hpp"
+#include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 
 namespace {
@@ -129,7 +129,7 @@ void run_ik_step(benchmark::State& state, const Solver& solver) {
 void BM_ik_step_fingertips_only(benchmark::State& state) { run_ik_step(state, hudor::retarget::DampedLeastSquaresIk<Robot>()); }
 
 void BM_ik_step_table_clearance(benchmark::State& state) {
-  run_ik_step(state, TableClearanceIk<Robot>(Table::halfspace({0, 0, 1}, 0.0)));
+  run_ik_step(state, hudor::retarget::TableClearanceIk<Robot>(Table::halfspace({0, 0, 1}, 0.0)));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// collision::TableClearanceIk: fingertip targets near a table reached with the hand's other links
+// retarget::TableClearanceIk: fingertip targets near a table reached with the hand's other links
 // kept above it, and SelfCollisionOptions::table_exempt_links, on the JACO + Allegro.
 
 #include <catch2/catch.hpp>
@@ -8,7 +8,7 @@
 #include <limits>
 #include <string>
 
-#include "hudor/collision/table_clearance_ik.hpp"
+#include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "ik_test_helpers.hpp"
 
@@ -111,7 +111,7 @@ TEST_CASE("table_exempt_links removes the table pairs of the link's whole rigid 
 
 TEST_CASE("TableClearanceIk reports the clearance of the hand's links but the fingertips' bodies, as their primitives give it") {
   const double height = 0.05;
-  const hc::TableClearanceIk<JacoAllegro> ik(hc::Table::halfspace({0, 0, 1}, height));
+  const rt::TableClearanceIk<JacoAllegro> ik(hc::Table::halfspace({0, 0, 1}, height));
   rt::SplitMix64 rng(401);
   for (int i = 0; i < 50; ++i) {
     const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(ik.bounds(), rng);
@@ -129,7 +129,7 @@ TEST_CASE("TableClearanceIk reaches fingertip targets near the table with the ot
   const rt::DampedLeastSquaresIk<JacoAllegro> plain;
   int samples = 0, aware_ok = 0, aware_converged = 0, plain_under = 0;
   double worst_aware_clearance = std::numeric_limits<double>::infinity();
-  const hc::TableClearanceIk<JacoAllegro> probe(hc::Table::halfspace({0, 0, 1}, 0.0));
+  const rt::TableClearanceIk<JacoAllegro> probe(hc::Table::halfspace({0, 0, 1}, 0.0));
   while (samples < 60) {
     const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(probe.bounds(), rng);
     const HandLowest low = hand_lowest(probe.model(), q);
@@ -137,9 +137,9 @@ TEST_CASE("TableClearanceIk reaches fingertip targets near the table with the ot
     if (!(low.tips + 0.01 < low.others)) continue;
     ++samples;
     const double height = std::min(low.tips - 0.003, low.others - margin);
-    hc::TableClearanceOptions options;
+    rt::TableClearanceOptions options;
     options.margin_m = margin;
-    const hc::TableClearanceIk<JacoAllegro> ik(hc::Table::halfspace({0, 0, 1}, height), options);
+    const rt::TableClearanceIk<JacoAllegro> ik(hc::Table::halfspace({0, 0, 1}, height), options);
     const Configuration<JacoAllegro> seed = hudor::test::nearby_seed<JacoAllegro>(q, 0.3, rng);
     const auto targets = JacoAllegro::tip_positions(q);
     const auto a = ik.solve(targets, seed);
@@ -160,10 +160,10 @@ TEST_CASE("TableClearanceIk reaches fingertip targets near the table with the ot
 }
 
 TEST_CASE("TableClearanceIk refuses a negative or non-finite margin") {
-  hc::TableClearanceOptions options;
+  rt::TableClearanceOptions options;
   options.margin_m = -0.001;
-  CHECK_THROWS_WITH(hc::TableClearanceIk<JacoAllegro>(hc::Table::halfspace({0, 0, 1}, 0.0), options),
+  CHECK_THROWS_WITH(rt::TableClearanceIk<JacoAllegro>(hc::Table::halfspace({0, 0, 1}, 0.0), options),
                     Catch::Contains("margin_m") && Catch::Contains("-0.001"));
   options.margin_m = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH(hc::TableClearanceIk<JacoAllegro>(hc::Table::halfspace({0, 0, 1}, 0.0), options), Catch::Contains("margin_m"));
+  CHECK_THROWS_WITH(rt::TableClearanceIk<JacoAllegro>(hc::Table::halfspace({0, 0, 1}, 0.0), options), Catch::Contains("margin_m"));
 }

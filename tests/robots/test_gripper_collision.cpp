@@ -6,7 +6,7 @@
 #include <iostream>
 #include <string>
 
-#include "hudor/collision/table_clearance_ik.hpp"
+#include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/robots/kinova_j2n6s300_gripper.hpp"
 #include "ik_test_helpers.hpp"
 
@@ -59,7 +59,7 @@ TEST_CASE("gripper: with the fingers open nothing touches; closed fully, the opp
 }
 
 TEST_CASE("fingertip IK with the table rows on the gripper: tips pressed into the table, the hand body kept out of it") {
-  // The pieces collision::TableClearanceIk composes (its SelfCollisionOptions keep the Allegro's
+  // The pieces retarget::TableClearanceIk composes (its SelfCollisionOptions keep the Allegro's
   // excluded pair, which this model has not): hand-table pairs only, the fingers exempt.
   Configuration<Gripper> q;
   q << 0.0, 3.5, 1.8, 0.0, 1.3, 0.0, 0.7, 0.7, 0.7;  // the tool axis 28 deg off straight down, 0.44 m up

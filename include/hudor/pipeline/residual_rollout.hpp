@@ -69,7 +69,7 @@ struct RolloutRecord {
   int ik_not_converged = 0;        ///< steps whose IK stopped before converging (within the box)
   double worst_ik_residual_m = 0;  ///< the largest fingertip error of a step's IK
   /// The smallest collision clearance an IK solution reported (infinity for an IK without a
-  /// collision term; collision::TableClearanceIk: the hand's links above the table).
+  /// collision term; retarget::TableClearanceIk: the hand's links above the table).
   double min_clearance_m = std::numeric_limits<double>::infinity();
   std::vector<std::string> refusals;  ///< the safety layer's reports of refused commands
   RolloutTimes times;
@@ -105,7 +105,7 @@ template <RobotModel Robot>
 }
 
 /// Runs one episode (see the file comment) with ik, any solver with solve(targets, seed, bounds)
-/// -> IkResult (retarget::DampedLeastSquaresIk, collision::TableClearanceIk, ...), warm-started
+/// -> IkResult (retarget::DampedLeastSquaresIk, retarget::TableClearanceIk, ...), warm-started
 /// from the previous step inside the joint limits and the velocity box; the first configuration
 /// is its solution seeded by retarget::cold_start from home. policy may be null only in
 /// ResidualMode::replay.

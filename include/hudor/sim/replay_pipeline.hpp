@@ -18,7 +18,7 @@
 
 #include "hudor/collision/table.hpp"
 #include "hudor/core/files.hpp"
-#include "hudor/collision/table_clearance_ik.hpp"
+#include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/env/safety.hpp"
 #include "hudor/retarget/ik_demonstration.hpp"
 #include "hudor/sim/error.hpp"
@@ -70,13 +70,13 @@ namespace hudor::sim {
 /// The IK of the replay and of every rollout step in the scenes: the fingertip targets, with the
 /// hand's links (all but the fingertips' own bodies) kept margin_m above the task's support
 /// surface with its objects at `objects` (SimTask::support_surface: the table top, or the box the
-/// card lies on), for a robot base at H_RW (collision::TableClearanceIk).
+/// card lies on), for a robot base at H_RW (retarget::TableClearanceIk).
 template <RobotModel Robot>
-[[nodiscard]] collision::TableClearanceIk<Robot> replay_ik(const Eigen::Isometry3d& H_RW, const SimTask& task,
+[[nodiscard]] retarget::TableClearanceIk<Robot> replay_ik(const Eigen::Isometry3d& H_RW, const SimTask& task,
                                                            const std::vector<env::ObjectPose>& objects, double margin_m = 0.005) {
-  collision::TableClearanceOptions options;
+  retarget::TableClearanceOptions options;
   options.margin_m = margin_m;
-  return collision::TableClearanceIk<Robot>(collision::in_frame(task.support_surface(objects), H_RW.inverse()), options);
+  return retarget::TableClearanceIk<Robot>(collision::in_frame(task.support_surface(objects), H_RW.inverse()), options);
 }
 
 /// The demonstration aligned at rate_hz with its fingertips in the robot base frame: the replayed

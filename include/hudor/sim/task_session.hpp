@@ -109,7 +109,7 @@ class TaskSession {
   [[nodiscard]] env::SafetyLayer<MujocoEnvironment<Robot>>& safety() { return *safety_; }
   /// The rollouts' IK for objects at `objects`: fingertip targets with the hand's links kept off
   /// the task's support surface (replay_ik).
-  [[nodiscard]] collision::TableClearanceIk<Robot> ik(const std::vector<env::ObjectPose>& objects) const {
+  [[nodiscard]] retarget::TableClearanceIk<Robot> ik(const std::vector<env::ObjectPose>& objects) const {
     return replay_ik<Robot>(env_->robot_base_pose(), *task_, objects);
   }
   [[nodiscard]] const pipeline::ObjectObserverOptions& observer_options() const { return observer_options_; }

@@ -1,6 +1,6 @@
 #pragma once
-// Fingertip IK that keeps the hand off the table: retarget::DampedLeastSquaresIk with the table
-// rows of CollisionConstraintRows (hand-table pairs only). The fingertips' rigid bodies (each tip
+// Fingertip IK that keeps the hand off the table: DampedLeastSquaresIk with the table rows of
+// collision::CollisionConstraintRows (hand-table pairs only). The fingertips' rigid bodies (each tip
 // and the distal link it is fixed to) are exempt: where they go is the targets' business, and
 // pressing them on the table or on an object lying on it is the task. Every other link of the
 // hand (palm, proximal and medial links) is held margin_m above the table.
@@ -13,7 +13,10 @@
 // retarget_trajectory, sim::retarget_for_replay and pipeline::run_rollout. It holds its own
 // collision workspace: one per thread (it is movable, not copyable).
 //
-//   TableClearanceIk<JacoAllegro> ik(Table::halfspace({0, 0, 1}, 0.0));
+// The one retarget/ header that needs FCL (collision/ is the stage before retarget/): it is usable
+// with the hudor::collision target only.
+//
+//   TableClearanceIk<JacoAllegro> ik(collision::Table::halfspace({0, 0, 1}, 0.0));
 //   auto result = ik.solve(targets, seed);   // result.clearance_m: the smallest link-table distance
 
 #include <cmath>
@@ -23,36 +26,37 @@
 #include <string>
 #include <utility>
 
-#include "hudor/collision/error.hpp"
 #include "hudor/collision/self_collision.hpp"
 #include "hudor/collision/table.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
+#include "hudor/retarget/error.hpp"
 
-namespace hudor::collision {
+namespace hudor::retarget {
 
 struct TableClearanceOptions {
   double margin_m = 0.005;         ///< the distance every non-exempt hand link keeps from the table
   bool exempt_fingertips = true;   ///< the tips' rigid bodies are not checked (see the file comment)
-  std::string palm_link = "allegro_palm";  ///< the hand's palm (SelfCollisionOptions::palm_link)
+  std::string palm_link = "allegro_palm";  ///< the hand's palm (collision::SelfCollisionOptions::palm_link)
 };
 
 template <class Robot, int MaxRows = 8>
-  requires RobotModel<Robot> && CollisionRobot<Robot>
+  requires RobotModel<Robot> && collision::CollisionRobot<Robot>
 class TableClearanceIk {
  public:
-  using Rows = CollisionConstraintRows<Robot, MaxRows>;
-  using Solver = retarget::DampedLeastSquaresIk<Robot, double, Rows>;
+  using Rows = collision::CollisionConstraintRows<Robot, MaxRows>;
+  using Solver = DampedLeastSquaresIk<Robot, double, Rows>;
   using Config = Configuration<Robot, double>;
   using Tips = TipPositions<Robot, double>;
-  using Bounds = retarget::JointBounds<Robot, double>;
-  using Result = retarget::IkResult<Robot, double>;
+  using Bounds = JointBounds<Robot, double>;
+  using Result = IkResult<Robot, double>;
 
-  /// Throws CollisionError for a margin that is negative or not finite, or an unknown palm link.
-  explicit TableClearanceIk(const Table& table, TableClearanceOptions options = {},
-                            retarget::DampedLeastSquaresOptions<Robot> ik_options = {})
+  /// Throws RetargetError for a margin that is negative or not finite, collision::CollisionError for
+  /// an unknown palm link.
+  explicit TableClearanceIk(const collision::Table& table, TableClearanceOptions options = {},
+                            DampedLeastSquaresOptions<Robot> ik_options = {})
       : options_(checked(std::move(options))),
-        model_(std::make_unique<const SelfCollisionModel<Robot>>(collision_options(table, options_))),
-        data_(std::make_unique<SelfCollisionData<Robot>>(*model_)),
+        model_(std::make_unique<const collision::SelfCollisionModel<Robot>>(collision_options(table, options_))),
+        data_(std::make_unique<collision::SelfCollisionData<Robot>>(*model_)),
         solver_(std::move(ik_options), Rows(*model_, options_.margin_m)) {}
 
   TableClearanceIk(TableClearanceIk&&) noexcept = default;
@@ -62,7 +66,7 @@ class TableClearanceIk {
   ~TableClearanceIk() = default;
 
   const TableClearanceOptions& options() const { return options_; }
-  const SelfCollisionModel<Robot>& model() const { return *model_; }
+  const collision::SelfCollisionModel<Robot>& model() const { return *model_; }
   const Bounds& bounds() const { return solver_.bounds(); }
 
   /// As DampedLeastSquaresIk::solve; converged means the tips within tolerance and no checked
@@ -74,7 +78,7 @@ class TableClearanceIk {
 
   /// The smallest signed distance (m) of a checked link to the table at q (exact, FCL).
   double clearance_m(const Config& q) const {
-    compute_distances(*model_, *data_, q, std::numeric_limits<double>::infinity());
+    collision::compute_distances(*model_, *data_, q, std::numeric_limits<double>::infinity());
     return data_->min_distance();
   }
 
@@ -83,13 +87,13 @@ class TableClearanceIk {
     if (!(options.margin_m >= 0) || !std::isfinite(options.margin_m)) {
       std::ostringstream s;
       s << "TableClearanceOptions.margin_m = " << options.margin_m << " must be finite and not negative";
-      throw CollisionError(s.str());
+      throw RetargetError(s.str());
     }
     return options;
   }
 
-  static SelfCollisionOptions collision_options(const Table& table, const TableClearanceOptions& options) {
-    SelfCollisionOptions o;
+  static collision::SelfCollisionOptions collision_options(const collision::Table& table, const TableClearanceOptions& options) {
+    collision::SelfCollisionOptions o;
     o.palm_link = options.palm_link;
     o.table = table;
     o.check = {false, false, false, false, true};  // hand-table only
@@ -99,9 +103,9 @@ class TableClearanceIk {
   }
 
   TableClearanceOptions options_;
-  std::unique_ptr<const SelfCollisionModel<Robot>> model_;  // a stable address for the rows
-  std::unique_ptr<SelfCollisionData<Robot>> data_;           // clearance_m's workspace
+  std::unique_ptr<const collision::SelfCollisionModel<Robot>> model_;  // a stable address for the rows
+  std::unique_ptr<collision::SelfCollisionData<Robot>> data_;           // clearance_m's workspace
   Solver solver_;
 };
 
-}  // namespace hudor::collision
+}  // namespace hudor::retarget
