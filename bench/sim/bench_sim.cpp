@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "hudor/experiment/human_demo.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
-#include "hudor/sim/human_demo.hpp"
 
 namespace {
 

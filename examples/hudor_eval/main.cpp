@@ -64,8 +64,8 @@ int run(int argc, char** argv) {
   ex::check_evaluation_outputs(request);  // before any work
 
   const hudor::ScratchDirectory scratch("hudor-eval");
-  const hudor::sim::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
-  hudor::sim::TaskSession<Robot> session(options);
+  const ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+  ex::TaskSession<Robot> session(options);
   const auto trainers = ex::load_methods(session, request, ex::demonstration_hash(options.demo_dir, session.demonstration()));
   const auto results = ex::evaluate(session, request, trainers, !json, std::cerr);
   if (!results) {

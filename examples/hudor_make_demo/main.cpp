@@ -15,8 +15,8 @@
 
 #include "hudor/core/files.hpp"
 #include "hudor/experiment/app_main.hpp"
+#include "hudor/experiment/human_demo.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
-#include "hudor/sim/human_demo.hpp"
 
 namespace {
 
@@ -30,7 +30,7 @@ int run(int argc, char** argv) {
   const ex::Arguments args(argc, argv, {"--task", "--out", "--seed", "--depth-bias-mm", "--tasks", "--robot"}, {"--force"});
   const std::string task = args.choice("--task", args.required("--task"), {std::begin(hudor::sim::k_task_names), std::end(hudor::sim::k_task_names)});
   const std::filesystem::path out = args.required("--out");
-  hudor::sim::HumanDemoOptions demo_options;
+  ex::HumanDemoOptions demo_options;
   demo_options.seed = args.unsigned_integer("--seed", 0);
   demo_options.headset.depth_bias_m = 1e-3 * args.non_negative("--depth-bias-mm", 1e3 * demo_options.headset.depth_bias_m);
   const std::filesystem::path tasks_dir = args.text("--tasks", (std::filesystem::path(HUDOR_SOURCE_DIR) / "tasks").string());
@@ -38,7 +38,7 @@ int run(int argc, char** argv) {
 
   const auto description = hudor::sim::load_task_description(tasks_dir / (task + ".json"));
   hudor::StagedDirectory staged(out, args.has("--force"), "--out");
-  const auto run = hudor::sim::make_human_demonstration<hudor::robots::JacoAllegro>(description, robot, staged.path(), demo_options);
+  const auto run = ex::make_human_demonstration<hudor::robots::JacoAllegro>(description, robot, staged.path(), demo_options);
   if (!std::isfinite(run.result.measure))
     throw hudor::sim::SimError(out.string() + ": the demonstration's measure is " + std::to_string(run.result.measure));
   staged.commit();

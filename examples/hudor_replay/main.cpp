@@ -20,8 +20,8 @@
 #include "hudor/core/cleanup.hpp"
 #include "hudor/experiment/app_main.hpp"
 #include "hudor/experiment/session_options.hpp"
+#include "hudor/experiment/task_session.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
-#include "hudor/sim/task_session.hpp"
 
 namespace {
 
@@ -34,13 +34,13 @@ constexpr const char* k_usage = "usage: hudor-replay --demo DIR [--task NAME] [-
 int run(int argc, char** argv) {
   const ex::Arguments args(argc, argv, {"--demo", "--task", "--seed", "--grid", "--tasks", "--robot"}, {"--json"});
   const hudor::ScratchDirectory scratch("hudor-replay");
-  sim::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+  ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
   options.task = args.text("--task", "");
   options.start_seed = args.unsigned_integer("--seed", 0);
   const bool json = args.has("--json");
-  sim::TaskSession<Robot> session(options);
+  ex::TaskSession<Robot> session(options);
   const sim::TaskDescription& d = session.description();
-  const sim::SimEpisode<Robot> episode = session.run(session.demo_objects(), nullptr, hudor::pipeline::ResidualMode::replay, false, "replay");
+  const ex::SimEpisode<Robot> episode = session.run(session.demo_objects(), nullptr, hudor::pipeline::ResidualMode::replay, false, "replay");
   if (!std::isfinite(episode.result.measure) || !std::isfinite(episode.rollout.min_clearance_m))
     throw sim::SimError(options.demo_dir.string() + ": the replay's measure (" + std::to_string(episode.result.measure) + ") or link clearance (" +
                         std::to_string(episode.rollout.min_clearance_m) + " m) is not finite");

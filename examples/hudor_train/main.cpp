@@ -55,9 +55,9 @@ int run(int argc, char** argv) {
   hudor::check_creatable_folder<ex::ExperimentError>(request.out, "--out");  // before the session's work
 
   const hudor::ScratchDirectory scratch("hudor-train");
-  const hudor::sim::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+  const ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
   request.config.grid_size = options.grid_size;
-  hudor::sim::TaskSession<Robot> session(options);
+  ex::TaskSession<Robot> session(options);
   ex::identify(request.config, options, session);
   const ex::TrainingOutcome outcome = ex::train(session, request, std::cerr);
   const std::string name = request.config.task + "/" + hudor::pipeline::reward_name(request.config.reward);

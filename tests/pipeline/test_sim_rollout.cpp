@@ -10,10 +10,10 @@
 
 #include <catch2/catch.hpp>
 
+#include "hudor/experiment/human_demo.hpp"
+#include "hudor/experiment/task_session.hpp"
 #include "hudor/pipeline/trainer.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
-#include "hudor/sim/human_demo.hpp"
-#include "hudor/sim/task_session.hpp"
 #include "hudor_test_support.hpp"
 
 namespace {
@@ -22,20 +22,21 @@ using Robot = hudor::robots::JacoAllegro;
 namespace fs = std::filesystem;
 namespace pl = hudor::pipeline;
 namespace sim = hudor::sim;
+namespace ex = hudor::experiment;
 
 // One paper-sliding demonstration (seed 0) and its session, shared by the test cases of this process.
-sim::TaskSession<Robot>& paper_session() {
-  static std::unique_ptr<sim::TaskSession<Robot>> session = [] {
+ex::TaskSession<Robot>& paper_session() {
+  static std::unique_ptr<ex::TaskSession<Robot>> session = [] {
     const fs::path dir = hudor::test::process_scratch_dir("pipeline_sim");
     const fs::path source = hudor::test::source_dir();
     const auto description = sim::load_task_description(source / "tasks" / "paper_sliding.json");
-    static_cast<void>(sim::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
-    sim::TaskSessionOptions o;
+    static_cast<void>(ex::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
+    ex::TaskSessionOptions o;
     o.demo_dir = dir / "demo";
     o.tasks_dir = source / "tasks";
     o.robot_urdf = source / "robots" / "jaco_allegro.urdf";
     o.work_dir = dir / "session";
-    return std::make_unique<sim::TaskSession<Robot>>(o);
+    return std::make_unique<ex::TaskSession<Robot>>(o);
   }();
   return *session;
 }
@@ -43,7 +44,7 @@ sim::TaskSession<Robot>& paper_session() {
 }  // namespace
 
 TEST_CASE("the human reference tracks the paper across the image as the human slides it") {
-  sim::TaskSession<Robot>& s = paper_session();
+  ex::TaskSession<Robot>& s = paper_session();
   const auto& human = s.human_reference();
   CHECK(human.frames() == s.steps());
   CHECK(human.tracks.num_points() > 50);
@@ -53,7 +54,7 @@ TEST_CASE("the human reference tracks the paper across the image as the human sl
 }
 
 TEST_CASE("in a replay rollout the tracked object displacement follows the simulator's ground truth") {
-  sim::TaskSession<Robot>& s = paper_session();
+  ex::TaskSession<Robot>& s = paper_session();
   const auto episode = s.run(s.demo_objects(), nullptr, pl::ResidualMode::replay, false, "replay");
   const auto truth = s.true_object_px(episode);
   REQUIRE(truth.size() == episode.rollout.frames.size());
@@ -79,7 +80,7 @@ TEST_CASE("in a replay rollout the tracked object displacement follows the simul
 }
 
 TEST_CASE("every command of a rollout keeps the joint limits and the velocity limits, and none is refused") {
-  sim::TaskSession<Robot>& s = paper_session();
+  ex::TaskSession<Robot>& s = paper_session();
   hudor::policy::ResidualPolicyConfig config;
   config.residual_limit_m = s.description().residual_limit_m;
   config.learner.num_expl_steps = 1000;  // exploring: OU noise on the masked axes
@@ -104,7 +105,7 @@ TEST_CASE("every command of a rollout keeps the joint limits and the velocity li
 }
 
 TEST_CASE("the detected object offset of a shifted start is the shift") {
-  sim::TaskSession<Robot>& s = paper_session();
+  ex::TaskSession<Robot>& s = paper_session();
   std::vector<hudor::env::ObjectPose> objects = s.demo_objects();
   const Eigen::Vector3d shift(0.03, -0.02, 0.0);
   const Eigen::Vector3d base = s.detected_offset(objects, "demo start");
@@ -117,14 +118,14 @@ TEST_CASE("the detected object offset of a shifted start is the shift") {
 }
 
 TEST_CASE("the task session's safety limits bound the fingertips to the scene's workspace and watch the joint-state feed") {
-  sim::TaskSession<Robot>& session = paper_session();
+  ex::TaskSession<Robot>& session = paper_session();
   const auto& limits = session.safety().limits();
   // Issue 14: the watchdog (max_observation_age_s) was off in every app; hudor-replay, which had no
   // workspace box, now takes these limits too.
   CHECK(limits.max_observation_age_s == Approx(session.environment().control_period_s()));
   CHECK(limits.workspace_min_m.allFinite());
   CHECK(limits.workspace_max_m.allFinite());
-  const auto same = sim::TaskSession<Robot>::safety_limits(session.environment());
+  const auto same = ex::TaskSession<Robot>::safety_limits(session.environment());
   CHECK(same.workspace_min_m == limits.workspace_min_m);
   CHECK(same.max_observation_age_s == limits.max_observation_age_s);
 }

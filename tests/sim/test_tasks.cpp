@@ -8,17 +8,18 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hudor/env/safety.hpp"
+#include "hudor/experiment/gap_diagnostic.hpp"
+#include "hudor/experiment/human_demo.hpp"
+#include "hudor/experiment/replay_pipeline.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/retarget/demonstration.hpp"
-#include "hudor/sim/human_demo.hpp"
-#include "hudor/sim/gap_diagnostic.hpp"
-#include "hudor/sim/replay_pipeline.hpp"
 #include "hudor/tracking/mask.hpp"
 #include "sim_test_support.hpp"
 
 using hudor::test::JacoAllegro;
 using hudor::test::SimEnv;
 namespace sim = hudor::sim;
+namespace ex = hudor::experiment;
 
 namespace {
 
@@ -81,10 +82,10 @@ TEST_CASE("initial object poses are drawn over the task's area and depend on the
 
 TEST_CASE("the scripted human slides the paper to the right by the success threshold", "[sim][tasks][demo]") {
   TaskScene scene("paper_sliding");
-  sim::HumanDemoOptions options;
+  ex::HumanDemoOptions options;
   options.seed = 5;
   options.render = false;
-  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
   INFO("slid " << run.result.measure << " cm");
   CHECK(run.result.success);
   CHECK(run.result.measure >= scene.task->description().success_threshold);
@@ -95,10 +96,10 @@ namespace {
 
 sim::SuccessResult human_run(const std::string& name, std::uint64_t seed) {
   TaskScene scene(name);
-  sim::HumanDemoOptions options;
+  ex::HumanDemoOptions options;
   options.seed = seed;
   options.render = false;
-  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
   INFO(name << ": measure " << run.result.measure << " " << scene.task->description().success_unit);
   CHECK(run.result.measure >= scene.task->description().success_threshold);
   return run.result;
@@ -122,12 +123,12 @@ TEST_CASE("the scripted human opens the music box lid and it stays open", "[sim]
 
 TEST_CASE("a simulated demonstration loads in the project's format with errors of a real headset", "[sim][tasks][demo]") {
   TaskScene scene("paper_sliding");
-  sim::HumanDemoOptions options;
+  ex::HumanDemoOptions options;
   options.seed = 11;
-  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
   const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim" / "demo_paper_sliding";
   std::filesystem::remove_all(dir);
-  sim::write_human_demonstration(dir, run);
+  ex::write_human_demonstration(dir, run);
   const hudor::retarget::Demonstration demo = hudor::retarget::load_demonstration(dir);
   CHECK(demo.task == "paper_sliding");
   CHECK(demo.frames.size() == static_cast<int>(run.frames.size()));
@@ -194,16 +195,16 @@ TEST_CASE("the robot is driven through the safety layer in every simulated task 
 namespace {
 
 // A paper-sliding demonstration without video, with the given headset model.
-sim::HumanDemoRun paper_run(TaskScene& scene, const sim::HeadsetModel& headset, std::uint64_t seed) {
-  sim::HumanDemoOptions options;
+ex::HumanDemoRun paper_run(TaskScene& scene, const sim::HeadsetModel& headset, std::uint64_t seed) {
+  ex::HumanDemoOptions options;
   options.headset = headset;
   options.seed = seed;
   options.render = false;
-  return sim::run_human_demonstration(scene.env, *scene.task, options);
+  return ex::run_human_demonstration(scene.env, *scene.task, options);
 }
 
 // Each headset sample minus the true fingertip in the (true) headset frame: what the headset added.
-Eigen::Matrix<double, 12, Eigen::Dynamic> headset_error(const sim::HumanDemoRun& run, const Eigen::Isometry3d& H_OW) {
+Eigen::Matrix<double, 12, Eigen::Dynamic> headset_error(const ex::HumanDemoRun& run, const Eigen::Isometry3d& H_OW) {
   Eigen::Matrix<double, 12, Eigen::Dynamic> e(12, run.fingertips_world_true.cols());
   for (Eigen::Index k = 0; k < e.cols(); ++k)
     for (int f = 0; f < 4; ++f)
@@ -243,7 +244,7 @@ TEST_CASE("the headset's depth bias moves every fingertip estimate towards the h
   // 1.5 mm / sqrt(300 samples) = 0.09 mm; 0.5 mm allowed).
   const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim" / "demo_depth_bias";
   std::filesystem::remove_all(dir);
-  sim::write_human_demonstration(dir, run_d);
+  ex::write_human_demonstration(dir, run_d);
   std::ifstream in(dir / "simulation.json");
   const nlohmann::json truth = nlohmann::json::parse(in);
   const auto depth = truth.at("fingertip_depth_bias_headset_m").get<std::vector<double>>();
@@ -299,18 +300,18 @@ struct HumanAndReplay {
 // through replay_task (the task itself if null).
 HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed, const sim::SimTask* replay_task = nullptr) {
   TaskScene scene(name);
-  sim::HumanDemoOptions options;
+  ex::HumanDemoOptions options;
   options.seed = seed;
   options.render = false;
-  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
   const sim::TaskDescription& d = scene.task->description();
   auto replay_options = hudor::test::sim_options("replay_" + name);
   replay_options.control_period_s = 1.0 / d.control_rate_hz;
   SimEnv env(replay_options, scene.task->scene_content());
   hudor::env::SafetyLayer safety(env, hudor::env::SafetyLimits<JacoAllegro>::from_model(env.control_period_s()));
   const auto q_home = SimEnv::default_home_configuration();
-  const auto ik = sim::replay_ik<JacoAllegro>(env.robot_base_pose(), *scene.task, run.initial_objects);
-  const auto retargeted = sim::retarget_for_replay<JacoAllegro>(run.demonstration, run.demonstration.calibration, ik, q_home,
+  const auto ik = ex::replay_ik<JacoAllegro>(env.robot_base_pose(), *scene.task, run.initial_objects);
+  const auto retargeted = ex::retarget_for_replay<JacoAllegro>(run.demonstration, run.demonstration.calibration, ik, q_home,
                                                                 d.control_rate_hz);
   HumanAndReplay out;
   out.human = run.result;
@@ -321,7 +322,7 @@ HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed, co
     trajectory.push_back(f.q);
   }
   const sim::SimTask& observer = replay_task ? *replay_task : *scene.task;
-  const sim::ReplayOutcome replay = sim::replay_open_loop(safety, observer, q_home, run.initial_objects, trajectory);
+  const ex::ReplayOutcome replay = ex::replay_open_loop(safety, observer, q_home, run.initial_objects, trajectory);
   CHECK(replay.refusals.empty());
   out.replay = replay.result;
   return out;
@@ -480,9 +481,9 @@ TEST_CASE("a stage counts only when every stage before it was reached, the last 
 TEST_CASE("the gap grid spans every explored axis from -limit to +limit and moves only the masked fingertip axes", "[sim][gap]") {
   const auto d = description("paper_sliding");
   const Eigen::Matrix<double, 12, 1> mask = d.exploration_mask;
-  const std::vector<int> axes = sim::explored_axes<4>(mask);
+  const std::vector<int> axes = ex::explored_axes<4>(mask);
   CHECK(axes == std::vector<int>{0, 2});  // x and z of every finger
-  const auto grid = sim::gap_grid(axes, 0.015, 3);
+  const auto grid = ex::gap_grid(axes, 0.015, 3);
   REQUIRE(grid.size() == 9);
   for (const Eigen::Vector3d& c : grid) {
     CHECK(c.y() == 0.0);
@@ -490,7 +491,7 @@ TEST_CASE("the gap grid spans every explored axis from -limit to +limit and move
   }
   CHECK(grid.front() == Eigen::Vector3d(-0.015, 0, -0.015));
   CHECK(grid[4].isZero());
-  const Eigen::Matrix<double, 3, 4> moved = sim::masked_correction<4>(Eigen::Vector3d(0.01, 0.02, -0.005), mask);
+  const Eigen::Matrix<double, 3, 4> moved = ex::masked_correction<4>(Eigen::Vector3d(0.01, 0.02, -0.005), mask);
   for (int f = 0; f < 4; ++f) CHECK(moved.col(f) == Eigen::Vector3d(0.01, 0.0, -0.005));
-  CHECK_THROWS_AS(sim::gap_grid(axes, 0.015, 1), sim::SimError);
+  CHECK_THROWS_AS(ex::gap_grid(axes, 0.015, 1), ex::ExperimentError);
 }

@@ -28,9 +28,9 @@
 #include "hudor/core/files.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/experiment/run_config.hpp"
+#include "hudor/experiment/task_session.hpp"
 #include "hudor/experiment/training.hpp"
 #include "hudor/pipeline/trainer.hpp"
-#include "hudor/sim/task_session.hpp"
 
 namespace hudor::experiment {
 
@@ -99,7 +99,7 @@ inline void check_evaluation_outputs(const EvaluationRequest& request) {
 
 /// The policies of the methods (null for the replay), every run checked and its checkpoint loaded.
 template <RobotModel Robot>
-[[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer>> load_methods(sim::TaskSession<Robot>& session,
+[[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer>> load_methods(TaskSession<Robot>& session,
                                                                                    const EvaluationRequest& request,
                                                                                    const std::string& demo_hash) {
   std::vector<std::unique_ptr<pipeline::ResidualTrainer>> trainers;
@@ -175,7 +175,7 @@ template <RobotModel Robot>
 /// Plays every method from every start (progress and a time estimate after the first episode on
 /// progress, per-episode lines when verbose). Returns nullopt when a signal stopped it.
 template <RobotModel Robot>
-[[nodiscard]] std::optional<std::vector<MethodResult>> evaluate(sim::TaskSession<Robot>& session, const EvaluationRequest& request,
+[[nodiscard]] std::optional<std::vector<MethodResult>> evaluate(TaskSession<Robot>& session, const EvaluationRequest& request,
                                                                 const std::vector<std::unique_ptr<pipeline::ResidualTrainer>>& trainers,
                                                                 bool verbose, std::ostream& progress) {
   const std::string task = session.description().task;
@@ -215,7 +215,7 @@ template <RobotModel Robot>
       }
       r.stages_reached.push_back(reached);
       ++played;
-      const double elapsed = pipeline::internal::seconds_since(start);
+      const double elapsed = pipeline::seconds_since(start);
       if (played == 1 && total > 1)
         progress << "hudor-eval [" << task << "]: the first episode took " << std::fixed << std::setprecision(1) << elapsed << std::defaultfloat
                  << " s: about " << pipeline::format_duration(elapsed * static_cast<double>(total)) << " for all " << total << "\n";

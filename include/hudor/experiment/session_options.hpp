@@ -7,15 +7,15 @@
 #include <string>
 
 #include "hudor/experiment/arguments.hpp"
-#include "hudor/sim/task_session.hpp"
+#include "hudor/experiment/task_session.hpp"
 
 namespace hudor::experiment {
 
 /// The session options; source_dir holds the default tasks/ and robots/jaco_allegro.urdf.
-[[nodiscard]] inline sim::TaskSessionOptions session_options(const Arguments& args, const std::filesystem::path& source_dir,
+[[nodiscard]] inline TaskSessionOptions session_options(const Arguments& args, const std::filesystem::path& source_dir,
                                                              const std::filesystem::path& scratch_dir) {
   namespace fs = std::filesystem;
-  sim::TaskSessionOptions options;
+  TaskSessionOptions options;
   options.demo_dir = args.required("--demo");
   if (!fs::is_directory(options.demo_dir)) throw ArgumentError("--demo '" + options.demo_dir.string() + "' is not a directory");
   options.tasks_dir = args.text("--tasks", (source_dir / "tasks").string());

@@ -24,7 +24,7 @@
 #include "hudor/experiment/run_log.hpp"
 #include "hudor/pipeline/checkpoint_selection.hpp"
 #include "hudor/pipeline/trainer.hpp"
-#include "hudor/sim/task_session.hpp"
+#include "hudor/experiment/task_session.hpp"
 
 namespace hudor::experiment {
 
@@ -50,7 +50,7 @@ struct RunFiles {
 
 /// The identity of what a session learns from: the demonstration's, task file's and robot's hashes.
 template <RobotModel Robot>
-void identify(RunConfig& config, const sim::TaskSessionOptions& options, const sim::TaskSession<Robot>& session) {
+void identify(RunConfig& config, const TaskSessionOptions& options, const TaskSession<Robot>& session) {
   config.task = session.description().task;
   config.demo_hash = demonstration_hash(options.demo_dir, session.demonstration());
   config.task_hash = file_hash(options.tasks_dir / (config.task + ".json"));
@@ -114,7 +114,7 @@ struct TrainingOutcome {
 /// Trains in session until the checkpoint holds request.episodes episodes (or a stop signal),
 /// writing the run folder; progress lines go to progress. Plots are drawn when the run is complete.
 template <RobotModel Robot>
-TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& request, std::ostream& progress) {
+TrainingOutcome train(TaskSession<Robot>& session, const TrainingRequest& request, std::ostream& progress) {
   namespace fs = std::filesystem;
   namespace pl = pipeline;
   const RunConfig& config = request.config;
@@ -146,7 +146,7 @@ TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& r
       progress << "hudor-train [" << name << "] " << what << ": the safety layer refused " << result.rollout.refusals.size()
                << " commands; the first: " << result.rollout.refusals.front() << "\n";
     pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
-    s.episode_s = pl::internal::seconds_since(t0);
+    s.episode_s = pl::seconds_since(t0);
     log.append(s);
     const bool selected = episode == 1 || episode % 10 == 0 || episode == request.episodes;
     if (selected) trajectories.add(episode, centroids_px(result.rollout.tracks), session.true_object_px(result));
@@ -163,7 +163,7 @@ TrainingOutcome train(sim::TaskSession<Robot>& session, const TrainingRequest& r
       write_best(out / RunFiles::best, selector.best_episode(), selector.best_mean(), selector.window());
     }
     trainer.save_checkpoint(out / RunFiles::checkpoint);  // the safe point: logs and checkpoint agree
-    const double per_episode = pl::internal::seconds_since(start) / (episode - done);
+    const double per_episode = pl::seconds_since(start) / (episode - done);
     if (!request.quiet || episode == request.episodes)
       progress << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
                << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "

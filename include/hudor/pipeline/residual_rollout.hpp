@@ -83,19 +83,16 @@ enum class ResidualMode {
   eval,    ///< the policy's mean action, nothing recorded
 };
 
-namespace internal {
-
+/// Seconds (steady clock) since t0: the rollout's, the trainer's and the evaluation's timings.
 [[nodiscard]] inline double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The environment's latest camera frame as an 8-bit BGR cv::Mat (a copy).
+/// An environment's camera frame (RGB) as an 8-bit BGR cv::Mat (a copy), as the trackers take it.
 inline void to_bgr(const env::RgbImage& rgb, cv::Mat& bgr) {
   const cv::Mat view(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data()));
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
 }
-
-}  // namespace internal
 
 /// The fingertip targets as the 12-vector of the residual policy ([index, middle, ring, thumb] x xyz).
 template <RobotModel Robot>
@@ -133,7 +130,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   const auto timed = [](double& acc, auto&& f) {
     const auto t0 = Clock::now();
     f();
-    acc += internal::seconds_since(t0);
+    acc += seconds_since(t0);
   };
   long commands = 0;
   const auto send = [&](const Configuration<Robot>& q) {
@@ -146,7 +143,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   };
   const auto grab = [&] {
     cv::Mat bgr;
-    timed(out.times.render_s, [&] { internal::to_bgr(safety.camera_frame().image, bgr); });
+    timed(out.times.render_s, [&] { to_bgr(safety.camera_frame().image, bgr); });
     return bgr;
   };
 

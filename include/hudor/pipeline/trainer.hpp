@@ -76,12 +76,12 @@ class ResidualTrainer {
     rewarder_.apply_scale(scaled);
     s.raw_reward = raw.tail(rollout.steps()).sum();
     s.reward = scaled.tail(rollout.steps()).sum();
-    s.reward_s = internal::seconds_since(t0);
+    s.reward_s = seconds_since(t0);
     t0 = Clock::now();
     // Frame t's reward (t = 1 .. T-1) belongs to action t.
     const Eigen::VectorXd per_action = scaled.tail(rollout.steps());
     policy_.end_episode(per_action, rollout.observations.back(), false);
-    s.learning_s = internal::seconds_since(t0);
+    s.learning_s = seconds_since(t0);
     s.critic_loss = policy_.learner().last_critic_loss();
     s.actor_loss = policy_.learner().last_actor_loss();
     s.global_step = policy_.global_step();

@@ -18,28 +18,29 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "hudor/experiment/error.hpp"
 #include "hudor/retarget/demonstration.hpp"
 #include "hudor/sim/human_hand.hpp"
 #include "hudor/sim/mujoco_env.hpp"
 #include "hudor/sim/tasks.hpp"
 
-namespace hudor::sim {
+namespace hudor::experiment {
 
 struct HumanDemoOptions {
-  HumanHandSpec hand;
-  HeadsetModel headset;
+  sim::HumanHandSpec hand;
+  sim::HeadsetModel headset;
   std::uint64_t seed = 0;  // draws the object's start and the headset errors
   bool render = true;      // false: no video (the trace and the success measure only), much faster
 };
 
 /// One simulated demonstration, in memory.
 struct HumanDemoRun {
-  SuccessResult result;
+  sim::SuccessResult result;
   retarget::Demonstration demonstration;  // frames: images under frames/
   std::vector<env::RgbImage> frames;
-  TaskTrace trace;  // one state per frame
+  sim::TaskTrace trace;  // one state per frame
   Eigen::Matrix<double, 12, Eigen::Dynamic> fingertips_world_true;  // the true fingertips at each headset sample
-  HeadsetErrors headset_errors;
+  sim::HeadsetErrors headset_errors;
   Eigen::Isometry3d H_OW_true = Eigen::Isometry3d::Identity();  // headset -> table marker frame
   Eigen::Isometry3d H_MW = Eigen::Isometry3d::Identity();       // table marker -> simulator world
   std::vector<env::ObjectPose> initial_objects;                 // simulator world
@@ -47,26 +48,26 @@ struct HumanDemoRun {
 
 /// The environment options of a task's scene: the given base options with the task's content.
 template <RobotModel Robot>
-[[nodiscard]] MujocoEnvironment<Robot> make_task_environment(const SimTask& task, const MujocoEnvOptions& options,
-                                                             const HumanHandSpec& hand = {}) {
-  return MujocoEnvironment<Robot>(options, task.demonstration_scene_content(hand));
+[[nodiscard]] sim::MujocoEnvironment<Robot> make_task_environment(const sim::SimTask& task, const sim::MujocoEnvOptions& options,
+                                                                  const sim::HumanHandSpec& hand = {}) {
+  return sim::MujocoEnvironment<Robot>(options, task.demonstration_scene_content(hand));
 }
 
 /// Runs the task's scripted human demonstration in env (built with the task's scene content).
 template <RobotModel Robot>
-[[nodiscard]] HumanDemoRun run_human_demonstration(MujocoEnvironment<Robot>& env, const SimTask& task, const HumanDemoOptions& options) {
+[[nodiscard]] HumanDemoRun run_human_demonstration(sim::MujocoEnvironment<Robot>& env, const sim::SimTask& task, const HumanDemoOptions& options) {
   std::mt19937_64 rng(options.seed);
   HumanDemoRun run;
   run.initial_objects = task.sample_initial_objects(rng);
-  run.headset_errors = HeadsetErrors::draw(options.headset, rng);
+  run.headset_errors = sim::HeadsetErrors::draw(options.headset, rng);
   run.H_MW = env.scene().marker_pose();
   const Eigen::Isometry3d H_WM = run.H_MW.inverse();
   run.H_OW_true = H_WM * options.headset.H_OW;
 
-  env.reset({MujocoEnvironment<Robot>::default_home_configuration(), run.initial_objects});  // the robot parked
-  MujocoScene& scene = env.scene();
-  const FingertipKeyframes script = task.human_script(scene);
-  set_human_fingertips(scene.model(), scene.data(), script.at(0.0));
+  env.reset({sim::MujocoEnvironment<Robot>::default_home_configuration(), run.initial_objects});  // the robot parked
+  sim::MujocoScene& scene = env.scene();
+  const sim::FingertipKeyframes script = task.human_script(scene);
+  sim::set_human_fingertips(scene.model(), scene.data(), script.at(0.0));
   env.refresh_frame();
 
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -80,8 +81,8 @@ template <RobotModel Robot>
     if (scene.time_s() >= next_sample_s - 1e-9) {
       Eigen::Matrix<double, 12, 1> sample;
       Eigen::Matrix<double, 12, 1> sample_true;
-      for (int f = 0; f < k_human_fingers; ++f) {
-        const Eigen::Vector3d p_w = scene.body_pose(human_fingertip_body(f)).translation();
+      for (int f = 0; f < sim::k_human_fingers; ++f) {
+        const Eigen::Vector3d p_w = scene.body_pose(sim::human_fingertip_body(f)).translation();
         sample_true.segment<3>(3 * f) = p_w;
         const Eigen::Vector3d noise(normal(rng), normal(rng), normal(rng));
         sample.segment<3>(3 * f) = H_WO * p_w + run.headset_errors.fingertip_offset_headset_m(f) + options.headset.noise_sigma_m * noise;
@@ -101,7 +102,7 @@ template <RobotModel Robot>
   };
   record();
   while (scene.time_s() < script.duration_s() - 1e-9) {
-    set_human_fingertips(scene.model(), scene.data(), script.at(scene.time_s() + scene.model()->opt.timestep));
+    sim::set_human_fingertips(scene.model(), scene.data(), script.at(scene.time_s() + scene.model()->opt.timestep));
     env.physics_step();
     record();
   }
@@ -155,7 +156,7 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
     cv::Mat bgr;
     cv::cvtColor(cv::Mat(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.data.data())), bgr, cv::COLOR_RGB2BGR);
     const std::filesystem::path file = frames / retarget::image_frame_name(static_cast<int>(k), ".png");
-    if (!cv::imwrite(file.string(), bgr)) throw SimError(file.string() + ": cannot write");
+    if (!cv::imwrite(file.string(), bgr)) throw ExperimentError(file.string() + ": cannot write");
   }
   nlohmann::json truth;
   truth["format"] = "hudor-simulated-demonstration";
@@ -166,7 +167,7 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
   truth["H_MW"] = internal::pose_json(run.H_MW);
   truth["H_OW_true"] = internal::pose_json(run.H_OW_true);
   nlohmann::json bias = nlohmann::json::array();
-  for (int f = 0; f < k_human_fingers; ++f)
+  for (int f = 0; f < sim::k_human_fingers; ++f)
     bias.push_back({run.headset_errors.bias_m(0, f), run.headset_errors.bias_m(1, f), run.headset_errors.bias_m(2, f)});
   truth["fingertip_bias_headset_m"] = bias;
   const Eigen::Vector3d depth = run.headset_errors.depth_bias_headset_m();
@@ -175,7 +176,7 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
   for (const env::ObjectPose& o : run.initial_objects) objects.push_back({{"body", o.name}, {"pose_world", internal::pose_json(o.H_OW)}});
   truth["initial_objects"] = objects;
   nlohmann::json trace = nlohmann::json::array();
-  for (const TaskState& s : run.trace) {
+  for (const sim::TaskState& s : run.trace) {
     nlohmann::json state = internal::pose_json(s.object_pose);
     state["t"] = s.time_s;
     state["joint_rad"] = s.joint_rad;
@@ -184,19 +185,19 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
   truth["object_trace_world"] = trace;
   std::ofstream out(dir / "simulation.json");
   out << truth.dump(1) << "\n";
-  if (!out) throw SimError((dir / "simulation.json").string() + ": cannot write");
+  if (!out) throw ExperimentError((dir / "simulation.json").string() + ": cannot write");
 }
 
 /// Everything hudor-make-demo does: builds the task's scene from the robot URDF (generated files
 /// under out_dir/scene), runs the scripted demonstration and writes it to out_dir.
 template <RobotModel Robot>
-HumanDemoRun make_human_demonstration(const TaskDescription& description, const std::filesystem::path& robot_urdf,
+HumanDemoRun make_human_demonstration(const sim::TaskDescription& description, const std::filesystem::path& robot_urdf,
                                       const std::filesystem::path& out_dir, const HumanDemoOptions& demo_options) {
-  const std::unique_ptr<SimTask> task = make_task(description);
-  MujocoEnvOptions options;
+  const std::unique_ptr<sim::SimTask> task = sim::make_task(description);
+  sim::MujocoEnvOptions options;
   options.scene.robot_urdf = robot_urdf;
   options.scene.work_dir = out_dir / "scene";
-  MujocoEnvironment<Robot> env(options, task->demonstration_scene_content(demo_options.hand));
+  sim::MujocoEnvironment<Robot> env(options, task->demonstration_scene_content(demo_options.hand));
   HumanDemoRun run = run_human_demonstration(env, *task, demo_options);
   write_human_demonstration(out_dir, run);
   return run;
@@ -204,11 +205,11 @@ HumanDemoRun make_human_demonstration(const TaskDescription& description, const 
 
 /// As above with the default hand and headset, the errors drawn from seed.
 template <RobotModel Robot>
-HumanDemoRun make_human_demonstration(const TaskDescription& description, const std::filesystem::path& robot_urdf,
+HumanDemoRun make_human_demonstration(const sim::TaskDescription& description, const std::filesystem::path& robot_urdf,
                                       const std::filesystem::path& out_dir, std::uint64_t seed) {
   HumanDemoOptions demo_options;
   demo_options.seed = seed;
   return make_human_demonstration<Robot>(description, robot_urdf, out_dir, demo_options);
 }
 
-}  // namespace hudor::sim
+}  // namespace hudor::experiment

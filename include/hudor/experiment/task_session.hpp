@@ -17,18 +17,19 @@
 #include <opencv2/core.hpp>
 
 #include "hudor/env/safety.hpp"
+#include "hudor/experiment/error.hpp"
+#include "hudor/experiment/replay_pipeline.hpp"
 #include "hudor/pipeline/object_observer.hpp"
 #include "hudor/pipeline/residual_rollout.hpp"
 #include "hudor/pipeline/rewarders.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/sim/mujoco_env.hpp"
-#include "hudor/sim/replay_pipeline.hpp"
 #include "hudor/sim/tasks.hpp"
 #include "hudor/tracking/mask_guided_tracker.hpp"
 #include "hudor/tracking/rigid_tracker.hpp"
 #include "hudor/vision/demonstration_frames.hpp"
 
-namespace hudor::sim {
+namespace hudor::experiment {
 
 struct TaskSessionOptions {
   std::filesystem::path demo_dir;
@@ -44,8 +45,8 @@ struct TaskSessionOptions {
 template <RobotModel Robot>
 struct SimEpisode {
   pipeline::RolloutRecord<Robot> rollout;
-  SuccessResult result;
-  TaskTrace trace;
+  sim::SuccessResult result;
+  sim::TaskTrace trace;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  ///< robot base frame
 };
 
@@ -59,27 +60,27 @@ class TaskSession {
   explicit TaskSession(const TaskSessionOptions& options)
       : options_(options), demo_(retarget::load_demonstration(options.demo_dir)) {
     const std::string name = options.task.empty() ? demo_.task : options.task;
-    description_ = load_task_description(options.tasks_dir / (name + ".json"));
-    task_ = make_task(description_);
+    description_ = sim::load_task_description(options.tasks_dir / (name + ".json"));
+    task_ = sim::make_task(description_);
     try {
       observer_options_.mask_hsv = tracking::parse_hsv_range(description_.mask_hsv);
     } catch (const hudor::Error& e) {
-      throw SimError((options.tasks_dir / (name + ".json")).string() + ": field 'object.mask_hsv': " + e.what());
+      throw ExperimentError((options.tasks_dir / (name + ".json")).string() + ": field 'object.mask_hsv': " + e.what());
     }
     observer_options_.grid_size = options.grid_size;
-    MujocoEnvOptions env_options;
+    sim::MujocoEnvOptions env_options;
     env_options.scene.robot_urdf = options.robot_urdf;
     env_options.scene.work_dir = options.work_dir;
     env_options.control_period_s = 1.0 / description_.control_rate_hz;
-    env_ = std::make_unique<MujocoEnvironment<Robot>>(env_options, task_->scene_content());
-    safety_ = std::make_unique<env::SafetyLayer<MujocoEnvironment<Robot>>>(*env_, safety_limits(*env_));
-    q_home_ = MujocoEnvironment<Robot>::default_home_configuration();
+    env_ = std::make_unique<sim::MujocoEnvironment<Robot>>(env_options, task_->scene_content());
+    safety_ = std::make_unique<env::SafetyLayer<sim::MujocoEnvironment<Robot>>>(*env_, safety_limits(*env_));
+    q_home_ = sim::MujocoEnvironment<Robot>::default_home_configuration();
     // a_r: the demonstration aligned at the control rate, in the robot base frame (the rollout
     // solves the IK of each step itself).
     retarget::check_fingertip_order<Robot>();
     aligned_ = align_for_replay(demo_, demo_.calibration, description_.control_rate_hz);
     if (aligned_.size() > description_.max_episode_steps)
-      throw SimError(options.demo_dir.string() + ": the demonstration has " + std::to_string(aligned_.size()) +
+      throw ExperimentError(options.demo_dir.string() + ": the demonstration has " + std::to_string(aligned_.size()) +
                      " control steps, more than the task's episode.max_steps = " + std::to_string(description_.max_episode_steps));
     for (int k = 0; k < aligned_.size(); ++k) targets_.push_back(aligned_.fingertip_m.col(k).reshaped(3, Robot::num_tips));
     const auto objects = load_initial_objects(options.demo_dir / "simulation.json");
@@ -94,8 +95,8 @@ class TaskSession {
   TaskSession(const TaskSession&) = delete;
   TaskSession& operator=(const TaskSession&) = delete;
 
-  [[nodiscard]] const TaskDescription& description() const { return description_; }
-  [[nodiscard]] const SimTask& task() const { return *task_; }
+  [[nodiscard]] const sim::TaskDescription& description() const { return description_; }
+  [[nodiscard]] const sim::SimTask& task() const { return *task_; }
   [[nodiscard]] const retarget::Demonstration& demonstration() const { return demo_; }
   [[nodiscard]] const pipeline::HumanReference& human_reference() const { return human_; }
   [[nodiscard]] const std::vector<env::ObjectPose>& demo_objects() const { return demo_objects_; }
@@ -105,8 +106,8 @@ class TaskSession {
   [[nodiscard]] const std::vector<Eigen::Vector2d>& human_centroids_px() const { return human_centroids_px_; }
   /// Where the demonstration's object was seen in the video's first frame (world, m, on its surface plane).
   [[nodiscard]] const Eigen::Vector3d& demo_object_location() const { return demo_location_; }
-  [[nodiscard]] const MujocoEnvironment<Robot>& environment() const { return *env_; }
-  [[nodiscard]] env::SafetyLayer<MujocoEnvironment<Robot>>& safety() { return *safety_; }
+  [[nodiscard]] const sim::MujocoEnvironment<Robot>& environment() const { return *env_; }
+  [[nodiscard]] env::SafetyLayer<sim::MujocoEnvironment<Robot>>& safety() { return *safety_; }
   /// The rollouts' IK for objects at `objects`: fingertip targets with the hand's links kept off
   /// the task's support surface (replay_ik).
   [[nodiscard]] retarget::TableClearanceIk<Robot> ik(const std::vector<env::ObjectPose>& objects) const {
@@ -143,7 +144,7 @@ class TaskSession {
   [[nodiscard]] Eigen::Vector3d detected_offset(const std::vector<env::ObjectPose>& objects, const std::string& what) {
     safety_->reset({q_home_, objects});
     cv::Mat bgr;
-    pipeline::internal::to_bgr(safety_->camera_frame().image, bgr);
+    pipeline::to_bgr(safety_->camera_frame().image, bgr);
     const Eigen::Vector3d seen = locate(bgr, what);
     Eigen::Vector3d shift_world = seen - demo_location_;
     shift_world.z() = 0.0;  // objects rest on the table: the shift is horizontal
@@ -184,7 +185,7 @@ class TaskSession {
     plan.correction_m = correction_m;
     pipeline::ObjectObserver<Tracker> observer(make_tracker(), observer_options_, steps());
     out.rollout = pipeline::run_rollout(*safety_, plan, ik(objects), observer, policy, mode,
-                                        [&](const MujocoEnvironment<Robot>& env) { out.trace.push_back(task_->observe(env.scene())); }, what);
+                                        [&](const sim::MujocoEnvironment<Robot>& env) { out.trace.push_back(task_->observe(env.scene())); }, what);
     out.result = task_->success(out.trace);
     return out;
   }
@@ -193,11 +194,11 @@ class TaskSession {
   /// joint and velocity limits, a fingertip workspace box (robot base frame) whose floor keeps every
   /// fingertip target at most 2 cm into the table (its sides and top only bound the scene: the home
   /// pose points up), and the watchdog: an observation older than one control period is stale.
-  [[nodiscard]] static env::SafetyLimits<Robot> safety_limits(const MujocoEnvironment<Robot>& env) {
+  [[nodiscard]] static env::SafetyLimits<Robot> safety_limits(const sim::MujocoEnvironment<Robot>& env) {
     env::SafetyLimits<Robot> limits = env::SafetyLimits<Robot>::from_model(env.control_period_s());
     const Eigen::Isometry3d H_WR = env.robot_base_pose().inverse();
     if (!H_WR.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-9))
-      throw SimError("TaskSession: the workspace box assumes a robot base aligned with the world");
+      throw ExperimentError("TaskSession: the workspace box assumes a robot base aligned with the world");
     limits.workspace_min_m = H_WR * Eigen::Vector3d(-1.2, -1.2, -0.02);
     limits.workspace_max_m = H_WR * Eigen::Vector3d(1.2, 1.2, 1.6);
     limits.max_observation_age_s = env.control_period_s();
@@ -221,7 +222,7 @@ class TaskSession {
     std::size_t next = 0;
     for (int k = 0; next < wanted.size(); ++k) {
       const cv::Mat frame = reader.next();
-      if (frame.empty()) throw SimError(options_.demo_dir.string() + ": the video ends before frame " + std::to_string(wanted[next]));
+      if (frame.empty()) throw ExperimentError(options_.demo_dir.string() + ": the video ends before frame " + std::to_string(wanted[next]));
       if (k == 0) {
         demo_location_ = locate(frame, what);
         observer.begin(frame, what);
@@ -244,11 +245,11 @@ class TaskSession {
 
   TaskSessionOptions options_;
   retarget::Demonstration demo_;
-  TaskDescription description_;
-  std::unique_ptr<SimTask> task_;
+  sim::TaskDescription description_;
+  std::unique_ptr<sim::SimTask> task_;
   pipeline::ObjectObserverOptions observer_options_;
-  std::unique_ptr<MujocoEnvironment<Robot>> env_;
-  std::unique_ptr<env::SafetyLayer<MujocoEnvironment<Robot>>> safety_;
+  std::unique_ptr<sim::MujocoEnvironment<Robot>> env_;
+  std::unique_ptr<env::SafetyLayer<sim::MujocoEnvironment<Robot>>> safety_;
   Configuration<Robot> q_home_;
   retarget::AlignedDemonstration aligned_;
   std::vector<TipPositions<Robot>> targets_;
@@ -258,4 +259,4 @@ class TaskSession {
   Eigen::Vector3d demo_location_ = Eigen::Vector3d::Zero();
 };
 
-}  // namespace hudor::sim
+}  // namespace hudor::experiment

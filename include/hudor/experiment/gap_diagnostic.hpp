@@ -16,11 +16,11 @@
 
 #include <Eigen/Core>
 
+#include "hudor/experiment/error.hpp"
+#include "hudor/experiment/task_session.hpp"
 #include "hudor/pipeline/rewarders.hpp"
-#include "hudor/sim/error.hpp"
-#include "hudor/sim/task_session.hpp"
 
-namespace hudor::sim {
+namespace hudor::experiment {
 
 struct GapOptions {
   int levels = 5;   ///< grid values per explored axis, from -limit to +limit (odd: 0 included)
@@ -94,9 +94,9 @@ template <int Tips>
 }
 
 /// The grid's corrections: every combination of `levels` values in [-limit, limit] on the explored
-/// axes (0 on the others), in lexicographic order. Throws SimError for fewer than 2 levels.
+/// axes (0 on the others), in lexicographic order. Throws ExperimentError for fewer than 2 levels.
 [[nodiscard]] inline std::vector<Eigen::Vector3d> gap_grid(const std::vector<int>& axes, double limit_m, int levels) {
-  if (levels < 2) throw SimError("gap_grid: levels = " + std::to_string(levels) + ", expected at least 2");
+  if (levels < 2) throw ExperimentError("gap_grid: levels = " + std::to_string(levels) + ", expected at least 2");
   std::vector<Eigen::Vector3d> grid{Eigen::Vector3d::Zero()};
   for (const int a : axes) {
     std::vector<Eigen::Vector3d> next;
@@ -116,8 +116,8 @@ template <int Tips>
 template <RobotModel Robot>
 [[nodiscard]] GapReport run_gap_diagnostic(TaskSession<Robot>& session, const GapOptions& options,
                                            const std::function<void(int, int, const GapCorrection&)>& progress = {}) {
-  if (options.starts < 0) throw SimError("GapOptions: starts = " + std::to_string(options.starts) + " is negative");
-  const TaskDescription& d = session.description();
+  if (options.starts < 0) throw ExperimentError("GapOptions: starts = " + std::to_string(options.starts) + " is negative");
+  const sim::TaskDescription& d = session.description();
   GapReport report;
   report.task = d.task;
   report.residual_limit_m = d.residual_limit_m;
@@ -153,4 +153,4 @@ template <RobotModel Robot>
   return report;
 }
 
-}  // namespace hudor::sim
+}  // namespace hudor::experiment

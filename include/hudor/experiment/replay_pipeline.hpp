@@ -18,24 +18,24 @@
 
 #include "hudor/collision/table.hpp"
 #include "hudor/core/files.hpp"
-#include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/env/safety.hpp"
+#include "hudor/experiment/error.hpp"
 #include "hudor/retarget/ik_demonstration.hpp"
-#include "hudor/sim/error.hpp"
+#include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/sim/mujoco_env.hpp"
 #include "hudor/sim/tasks.hpp"
 
-namespace hudor::sim {
+namespace hudor::experiment {
 
 /// The initial object poses (simulator world) kept in a simulated demonstration's simulation.json
 /// (human_demo.hpp), or nullopt when the file does not exist (a recorded, not simulated, demo).
-/// Throws SimError naming the file and the field when it exists but is malformed.
+/// Throws ExperimentError naming the file and the field when it exists but is malformed.
 [[nodiscard]] inline std::optional<std::vector<env::ObjectPose>> load_initial_objects(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file)) return std::nullopt;
-  const auto fail = [&](const std::string& what) -> void { throw SimError(file.string() + ": " + what); };
+  const auto fail = [&](const std::string& what) -> void { throw ExperimentError(file.string() + ": " + what); };
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file<SimError>(file));
+    j = nlohmann::json::parse(read_file<ExperimentError>(file));
   } catch (const nlohmann::json::exception& e) {
     fail(std::string("not valid JSON (") + e.what() + ")");
   }
@@ -69,10 +69,10 @@ namespace hudor::sim {
 
 /// The IK of the replay and of every rollout step in the scenes: the fingertip targets, with the
 /// hand's links (all but the fingertips' own bodies) kept margin_m above the task's support
-/// surface with its objects at `objects` (SimTask::support_surface: the table top, or the box the
+/// surface with its objects at `objects` (sim::SimTask::support_surface: the table top, or the box the
 /// card lies on), for a robot base at H_RW (retarget::TableClearanceIk).
 template <RobotModel Robot>
-[[nodiscard]] retarget::TableClearanceIk<Robot> replay_ik(const Eigen::Isometry3d& H_RW, const SimTask& task,
+[[nodiscard]] retarget::TableClearanceIk<Robot> replay_ik(const Eigen::Isometry3d& H_RW, const sim::SimTask& task,
                                                            const std::vector<env::ObjectPose>& objects, double margin_m = 0.005) {
   retarget::TableClearanceOptions options;
   options.margin_m = margin_m;
@@ -120,8 +120,8 @@ template <RobotModel Robot, class Solver>
 
 /// What one replay did.
 struct ReplayOutcome {
-  SuccessResult result;
-  TaskTrace trace;                 // the task state after the reset and after every command
+  sim::SuccessResult result;
+  sim::TaskTrace trace;            // the task state after the reset and after every command
   long commands = 0;               // sent through the safety layer (approach + replay)
   long approach_steps = 0;         // control periods from home to the first configuration (the last sends it)
   std::vector<std::string> refusals;  // one line per refused command: its index and the safety report
@@ -129,7 +129,7 @@ struct ReplayOutcome {
 
 /// How far (m) the task's object moved between the trace's first state and its state after the
 /// first `steps` commands (e.g. the approach: an object pushed before the replay starts).
-[[nodiscard]] inline double object_moved_m(const TaskTrace& trace, long steps) {
+[[nodiscard]] inline double object_moved_m(const sim::TaskTrace& trace, long steps) {
   if (trace.empty()) return 0.0;
   const std::size_t k = std::min(trace.size() - 1, static_cast<std::size_t>(std::max(0L, steps)));
   return (trace[k].object_pose.translation() - trace.front().object_pose.translation()).norm();
@@ -140,13 +140,13 @@ struct ReplayOutcome {
 /// sends every configuration of trajectory, one per control period; the task state is observed
 /// after each command.
 template <RobotModel Robot>
-[[nodiscard]] ReplayOutcome replay_open_loop(env::SafetyLayer<MujocoEnvironment<Robot>>& safety, const SimTask& task,
+[[nodiscard]] ReplayOutcome replay_open_loop(env::SafetyLayer<sim::MujocoEnvironment<Robot>>& safety, const sim::SimTask& task,
                                              const Configuration<Robot>& q_home, const std::vector<env::ObjectPose>& objects,
                                              const std::vector<Configuration<Robot>>& trajectory) {
-  if (trajectory.empty()) throw SimError("replay_open_loop: empty trajectory");
+  if (trajectory.empty()) throw ExperimentError("replay_open_loop: empty trajectory");
   ReplayOutcome out;
   safety.reset({q_home, objects});
-  const MujocoEnvironment<Robot>& env = safety.inner();
+  const sim::MujocoEnvironment<Robot>& env = safety.inner();
   out.trace.push_back(task.observe(env.scene()));
   const auto send = [&](const Configuration<Robot>& q) {
     const auto& report = safety.send_joint_targets(q);
@@ -167,4 +167,4 @@ template <RobotModel Robot>
   return out;
 }
 
-}  // namespace hudor::sim
+}  // namespace hudor::experiment
