@@ -18,7 +18,7 @@ function(hudor_add_test name)
   catch_discover_tests(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "HUDOR_SKIPPED" ${ARG_PROPERTIES})
 endfunction()
 
-foreach(module core kinematics codegen robots retarget ik collision tracking reward policy env sim ros pipeline experiment fuzz apps install)
+foreach(module stages core kinematics codegen robots retarget ik collision tracking reward policy env sim ros pipeline experiment fuzz apps install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
