@@ -10,7 +10,8 @@ The table's rows are the stages, in order; the backquoted folders of its `header
 stage's folders (core/ is below every stage and includes only core/). A header may include its own
 stage, an earlier one or core/; one that includes a later stage fails the check, named with its
 line and both stages, and so does a folder of include/hudor/ that is in no row, a folder in two
-rows, or an include of a header that does not exist.
+rows, an include of a header that does not exist, or a quoted include not of the form
+"hudor/<folder>/...".
 
 The targets a header needs are found from what it and the hudor headers it includes reach:
 <fcl/...> hudor::collision, <opencv2/...> hudor::vision, <mujoco/...> and <GL/osmesa.h>
@@ -25,6 +26,7 @@ import sys
 
 SECTION = "## The pipeline, and where each stage lives"
 INCLUDE = re.compile(r'^\s*#\s*include\s*"(hudor/[^"]+)"')
+QUOTED_INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 SYSTEM_INCLUDE = re.compile(r"^\s*#\s*include\s*<([^>]+)>")
 # What a system include brings in, and the component target that provides it.
 EXTERNAL = [
@@ -153,6 +155,10 @@ def check(root):
         for number, line in enumerate(h.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
             m = INCLUDE.match(line)
             if not m:
+                quoted = QUOTED_INCLUDE.match(line)
+                if quoted:
+                    errors.append(f"{h.relative_to(root)}:{number}: includes \"{quoted.group(1)}\": include it as "
+                                  f"\"hudor/<folder>/...\", the path the stage check reads")
                 continue
             target = m.group(1)
             parts = target.split("/")
