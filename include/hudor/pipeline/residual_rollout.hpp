@@ -69,7 +69,7 @@ struct RolloutRecord {
   int ik_not_converged = 0;        ///< steps whose IK stopped before converging (within the box)
   double worst_ik_residual_m = 0;  ///< the largest fingertip error of a step's IK
   /// The smallest collision clearance an IK solution reported (infinity for an IK without a
-  /// collision term; collision::TableClearanceIk: the hand's links above the table).
+  /// collision term; retarget::TableClearanceIk: the hand's links above the table).
   double min_clearance_m = std::numeric_limits<double>::infinity();
   std::vector<std::string> refusals;  ///< the safety layer's reports of refused commands
   RolloutTimes times;
@@ -83,19 +83,16 @@ enum class ResidualMode {
   eval,    ///< the policy's mean action, nothing recorded
 };
 
-namespace internal {
-
+/// Seconds (steady clock) since t0: the rollout's, the trainer's and the evaluation's timings.
 [[nodiscard]] inline double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The environment's latest camera frame as an 8-bit BGR cv::Mat (a copy).
+/// An environment's camera frame (RGB) as an 8-bit BGR cv::Mat (a copy), as the trackers take it.
 inline void to_bgr(const env::RgbImage& rgb, cv::Mat& bgr) {
   const cv::Mat view(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data()));
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
 }
-
-}  // namespace internal
 
 /// The fingertip targets as the 12-vector of the residual policy ([index, middle, ring, thumb] x xyz).
 template <RobotModel Robot>
@@ -105,7 +102,7 @@ template <RobotModel Robot>
 }
 
 /// Runs one episode (see the file comment) with ik, any solver with solve(targets, seed, bounds)
-/// -> IkResult (retarget::DampedLeastSquaresIk, collision::TableClearanceIk, ...), warm-started
+/// -> IkResult (retarget::DampedLeastSquaresIk, retarget::TableClearanceIk, ...), warm-started
 /// from the previous step inside the joint limits and the velocity box; the first configuration
 /// is its solution seeded by retarget::cold_start from home. policy may be null only in
 /// ResidualMode::replay.
@@ -133,7 +130,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   const auto timed = [](double& acc, auto&& f) {
     const auto t0 = Clock::now();
     f();
-    acc += internal::seconds_since(t0);
+    acc += seconds_since(t0);
   };
   long commands = 0;
   const auto send = [&](const Configuration<Robot>& q) {
@@ -146,7 +143,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   };
   const auto grab = [&] {
     cv::Mat bgr;
-    timed(out.times.render_s, [&] { internal::to_bgr(safety.camera_frame().image, bgr); });
+    timed(out.times.render_s, [&] { to_bgr(safety.camera_frame().image, bgr); });
     return bgr;
   };
 
