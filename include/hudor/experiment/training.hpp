@@ -110,7 +110,7 @@ inline bool open_run_folder(const TrainingRequest& request) {
 /// The validation of the policy after `episode`: its mean action from each validation start
 /// (seeds k_validation_seed + i), scored with the run's reward.
 template <RobotModel Robot>
-[[nodiscard]] std::vector<ValidationEpisode> validate(sim::TaskSession<Robot>& session, pipeline::ResidualTrainer& trainer, const RunConfig& config,
+[[nodiscard]] std::vector<ValidationEpisode> validate(TaskSession<Robot>& session, pipeline::ResidualTrainer& trainer, const RunConfig& config,
                                                       int episode) {
   std::vector<ValidationEpisode> out;
   for (int i = 0; i < config.validate_episodes; ++i) {
