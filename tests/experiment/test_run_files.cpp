@@ -179,6 +179,12 @@ TEST_CASE("run.json records the demonstration's hash and a resume must match eve
   CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'validate_every' = -2"));
 }
 
+TEST_CASE("the training starts' seeds are those of the runs measured in docs/results.md") {
+  // Printed by the code before it shared core/random.hpp's splitmix64: every run's starts are unchanged.
+  CHECK(ex::training_start_seed(0, 1) == 12017391262430322909ULL);
+  CHECK(ex::training_start_seed(3, 17) == 16924421055043316243ULL);
+}
+
 TEST_CASE("a size argument beyond its bound is refused with the bound in the message") {
   const ex::Arguments args = parse({"--configs", "100000", "--grid", "30000", "--rate", "1e9"}, {"--configs", "--grid", "--rate"});
   CHECK_THROWS_WITH(args.integer("--configs", 10, 1, ex::SizeBounds::configs), Catch::Contains("--configs") && Catch::Contains("1000]"));

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "generator.hpp"
+#include "hudor/core/random.hpp"
 #include "hudor/policy/checkpoint.hpp"
 #include "hudor/policy/residual_policy.hpp"
 #include "hudor/retarget/calibration.hpp"
@@ -50,14 +51,9 @@ fs::path fresh_dir(const std::string& name) { return hudor::test::fresh_scratch_
 /// Mutations of a byte string, reproducible from the seed (splitmix64).
 class Mutator {
  public:
-  explicit Mutator(std::uint64_t seed) : state_(seed) {}
+  explicit Mutator(std::uint64_t seed) : rng_(seed) {}
 
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t next() { return rng_.next(); }
   std::size_t below(std::size_t n) { return n == 0 ? 0 : static_cast<std::size_t>(next() % n); }
 
   /// One mutation of bytes: what it did is in last().
@@ -113,7 +109,7 @@ class Mutator {
   [[nodiscard]] const std::string& last() const { return last_; }
 
  private:
-  std::uint64_t state_;
+  hudor::SplitMix64 rng_;
   std::string last_;
 };
 

@@ -10,7 +10,7 @@ namespace hudor::test {
 // "Nearby": every joint of the target configuration moved by a uniform offset in
 // [-radius_rad, radius_rad], then projected onto the limits.
 template <RobotModel Robot>
-Configuration<Robot> nearby_seed(const Configuration<Robot>& q, double radius_rad, retarget::SplitMix64& rng) {
+Configuration<Robot> nearby_seed(const Configuration<Robot>& q, double radius_rad, SplitMix64& rng) {
   Configuration<Robot> seed = q;
   for (int j = 0; j < Robot::dof; ++j) seed[j] += rng.uniform(-radius_rad, radius_rad);
   return retarget::JointBounds<Robot>::from_model().clamp(seed);

@@ -32,11 +32,11 @@ TEST_CASE("collision-aware DLS: solutions from nearby seeds have no FCL contact;
   hc::SelfCollisionData<JacoAllegro> data(model);
   const rt::DampedLeastSquaresIk<JacoAllegro, double, Rows> aware({}, Rows(model, k_margin_m));
   const rt::DampedLeastSquaresIk<JacoAllegro> plain;
-  rt::SplitMix64 rng(211);
+  hudor::SplitMix64 rng(211);
   int samples = 0, contacts_aware = 0, contacts_plain = 0, converged = 0;
   while (samples < 150) {
     // Targets: fingertips of a random configuration with every pair at least the margin apart.
-    const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(aware.bounds(), rng);
+    const Configuration<JacoAllegro> q = hudor::random_configuration<JacoAllegro>(aware.bounds().lower, aware.bounds().upper, rng);
     hc::compute_distances(model, data, q);
     if (data.min_distance() < k_margin_m) continue;
     ++samples;
@@ -67,10 +67,10 @@ TEST_CASE("collision-aware DLS: a seed in contact is pushed out while the finger
   const auto model = make_model();
   hc::SelfCollisionData<JacoAllegro> data(model);
   const rt::DampedLeastSquaresIk<JacoAllegro, double, Rows> aware({}, Rows(model, k_margin_m));
-  rt::SplitMix64 rng(223);
+  hudor::SplitMix64 rng(223);
   int tried = 0, freed = 0;
   while (tried < 30) {
-    const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(aware.bounds(), rng);
+    const Configuration<JacoAllegro> q = hudor::random_configuration<JacoAllegro>(aware.bounds().lower, aware.bounds().upper, rng);
     hc::compute_distances(model, data, q);
     if (data.min_distance() < k_margin_m) continue;
     const Configuration<JacoAllegro> seed = hudor::test::nearby_seed<JacoAllegro>(q, 0.3, rng);

@@ -41,7 +41,7 @@ Synthetic synthetic_demonstration() {
   s.demo.calibration.H_RW = pose(-0.7, {0, 0.1, 1}, {0.5, 0.4, 0.0});
   const Eigen::Isometry3d H_OR = rt::headset_to_robot<double>(s.demo.calibration.H_RW, s.demo.calibration.H_OW);
   const auto hand = rt::hand_joint_mask<JacoAllegro>();
-  const Configuration<JacoAllegro> mid = rt::mid_limits<JacoAllegro>();
+  const Configuration<JacoAllegro> mid = hudor::mid_limits<JacoAllegro>();
   const int samples = 240;
   s.demo.fingertips.position_m.resize(12, samples);
   for (int k = 0; k < samples; ++k) {

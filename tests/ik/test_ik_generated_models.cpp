@@ -29,7 +29,7 @@ TEST_CASE("JACO + Allegro: the hand joints are the 16 Allegro joints, the arm th
 
 TEST_CASE("JACO2: Kinova's published DH table and the generated URDF model give the same tool frame") {
   // robot_facts 1a: the URDF end effector is DH frame 6 to 0.1 mm (rounded URDF offsets).
-  rt::SplitMix64 rng(41);
+  hudor::SplitMix64 rng(41);
   for (int i = 0; i < 200; ++i) {
     const Configuration<KinovaJ2n6s300> q = rt::random_configuration<KinovaJ2n6s300>(rt::JointBounds<KinovaJ2n6s300>::from_model(), rng);
     const Eigen::Isometry3d a = KinovaJ2n6s300::tip_pose(q, 0);
@@ -43,11 +43,11 @@ TEST_CASE("DLS, JACO + Allegro: 99.9 % of reachable fingertip targets from nearb
   // 5000 targets: FK of configurations uniform within the limits. Nearby: every joint of the
   // target configuration offset uniformly in [-0.3, 0.3] rad, then projected onto the limits.
   const rt::DampedLeastSquaresIk<JacoAllegro> ik;
-  rt::SplitMix64 rng(101);
+  hudor::SplitMix64 rng(101);
   const int samples = 5000;
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
-    const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(ik.bounds(), rng);
+    const Configuration<JacoAllegro> q = hudor::random_configuration<JacoAllegro>(ik.bounds().lower, ik.bounds().upper, rng);
     const auto targets = JacoAllegro::tip_positions(q);
     const auto r = ik.solve(targets, hudor::test::nearby_seed<JacoAllegro>(q, 0.3, rng));
     REQUIRE(hudor::test::within_limits<JacoAllegro>(r.q));
@@ -60,7 +60,7 @@ TEST_CASE("DLS, JACO + Allegro: 99.9 % of reachable fingertip targets from nearb
 
 TEST_CASE("DLS, JACO + Allegro: limits hold from seeds outside them, with targets anywhere") {
   const rt::DampedLeastSquaresIk<JacoAllegro> ik;
-  rt::SplitMix64 rng(103);
+  hudor::SplitMix64 rng(103);
   for (int i = 0; i < 100; ++i) {
     Configuration<JacoAllegro> seed;
     for (int j = 0; j < 22; ++j) seed[j] = rng.uniform(-7, 7);
@@ -89,9 +89,9 @@ TEST_CASE("DLS, JACO + Allegro: cold solves with restarts are bit-identical run 
   rt::DampedLeastSquaresOptions<JacoAllegro> o;
   o.restarts.max_restarts = 10;
   const rt::DampedLeastSquaresIk<JacoAllegro> ik(o);
-  rt::SplitMix64 rng(107);
+  hudor::SplitMix64 rng(107);
   for (int i = 0; i < 20; ++i) {
-    const auto targets = JacoAllegro::tip_positions(rt::random_configuration<JacoAllegro>(ik.bounds(), rng));
+    const auto targets = JacoAllegro::tip_positions(hudor::random_configuration<JacoAllegro>(ik.bounds().lower, ik.bounds().upper, rng));
     const auto a = ik.solve(targets, rt::mid_limits<JacoAllegro>());
     const auto b = ik.solve(targets, rt::mid_limits<JacoAllegro>());
     CHECK(std::memcmp(a.q.data(), b.q.data(), sizeof(double) * 22) == 0);
@@ -108,7 +108,7 @@ TEST_CASE("DLS, JACO2: tool-frame poses from FK of random configurations converg
   o.max_iterations = 25;
   o.restarts.max_restarts = 200;
   const rt::DampedLeastSquaresIk<KinovaJ2n6s300> ik(o);
-  rt::SplitMix64 rng(109);
+  hudor::SplitMix64 rng(109);
   const int samples = 500;
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
@@ -124,9 +124,9 @@ TEST_CASE("DLS, JACO2: tool-frame poses from FK of random configurations converg
 
 TEST_CASE("GD, JACO + Allegro: the paper's method never leaves the limits and never ends worse than its seed") {
   const rt::GradientDescentIk<JacoAllegro> ik;
-  rt::SplitMix64 rng(113);
+  hudor::SplitMix64 rng(113);
   for (int i = 0; i < 300; ++i) {
-    const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(ik.bounds(), rng);
+    const Configuration<JacoAllegro> q = hudor::random_configuration<JacoAllegro>(ik.bounds().lower, ik.bounds().upper, rng);
     const auto targets = JacoAllegro::tip_positions(q);
     const Configuration<JacoAllegro> seed = hudor::test::nearby_seed<JacoAllegro>(q, 0.1, rng);
     const auto r = ik.solve(targets, seed);

@@ -14,7 +14,7 @@ using hudor::retarget::DampedLeastSquaresIk;
 using hudor::retarget::GradientDescentIk;
 using hudor::retarget::IkStatus;
 using hudor::retarget::JointBounds;
-using hudor::retarget::SplitMix64;
+using hudor::SplitMix64;
 using hudor::test::DhJaco;
 using hudor::test::PlanarHand;
 
@@ -24,7 +24,7 @@ static_assert(hudor::RobotModel<DhJaco>);
 TEST_CASE("tree reference models: frame Jacobian matches central finite differences") {
   SplitMix64 rng(7);
   for (int trial = 0; trial < 20; ++trial) {
-    const Configuration<DhJaco> q = hudor::retarget::random_configuration<DhJaco>(JointBounds<DhJaco>::from_model(), rng);
+    const Configuration<DhJaco> q = hudor::random_configuration<DhJaco>(rng);
     const Eigen::Matrix<double, 6, 6> jac = DhJaco::tip_frame_jacobian(q, 0);
     const double h = 1e-6;
     for (int j = 0; j < 6; ++j) {
@@ -47,7 +47,7 @@ TEST_CASE("DH JACO reference: the published DH table reaches the nominal JACO2 l
   SplitMix64 rng(3);
   double max_reach = 0;
   for (int i = 0; i < 2000; ++i) {
-    const Configuration<DhJaco> q = hudor::retarget::random_configuration<DhJaco>(JointBounds<DhJaco>::from_model(), rng);
+    const Configuration<DhJaco> q = hudor::random_configuration<DhJaco>(rng);
     max_reach = std::max(max_reach, (DhJaco::tip_pose(q, 0).translation() - Eigen::Vector3d(0, 0, 0.2755)).norm());
   }
   CHECK(max_reach < 0.41 + 0.2500816549 + 0.0855633099 + 0.2027816549 + 0.0098);
@@ -70,7 +70,7 @@ TEST_CASE("DLS: 99.9 % of reachable fingertip targets from nearby seeds converge
   const int samples = 4000;
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
-    const Configuration<PlanarHand> q = hudor::retarget::random_configuration<PlanarHand>(ik.bounds(), rng);
+    const Configuration<PlanarHand> q = hudor::random_configuration<PlanarHand>(ik.bounds().lower, ik.bounds().upper, rng);
     const auto targets = PlanarHand::tip_positions(q);
     const auto r = ik.solve(targets, hudor::test::nearby_seed<PlanarHand>(q, 0.3, rng));
     REQUIRE(hudor::test::within_limits<PlanarHand>(r.q));
@@ -115,7 +115,7 @@ TEST_CASE("DLS: same input gives bit-identical output") {
   const DampedLeastSquaresIk<PlanarHand> ik;
   SplitMix64 rng(13);
   for (int i = 0; i < 50; ++i) {
-    const Configuration<PlanarHand> q = hudor::retarget::random_configuration<PlanarHand>(ik.bounds(), rng);
+    const Configuration<PlanarHand> q = hudor::random_configuration<PlanarHand>(ik.bounds().lower, ik.bounds().upper, rng);
     const auto targets = PlanarHand::tip_positions(q);
     const Configuration<PlanarHand> seed = hudor::test::nearby_seed<PlanarHand>(q, 0.5, rng);
     const auto a = ik.solve(targets, seed);
@@ -166,7 +166,7 @@ TEST_CASE("DLS: the posture term pulls toward the rest pose without costing accu
   SplitMix64 rng(19);
   double dist_none = 0, dist_with = 0;
   for (int i = 0; i < 100; ++i) {
-    const Configuration<PlanarHand> q = hudor::retarget::random_configuration<PlanarHand>(ik_none.bounds(), rng);
+    const Configuration<PlanarHand> q = hudor::random_configuration<PlanarHand>(ik_none.bounds().lower, ik_none.bounds().upper, rng);
     const auto targets = PlanarHand::tip_positions(q);
     const Configuration<PlanarHand> seed = hudor::test::nearby_seed<PlanarHand>(q, 0.2, rng);
     const auto a = ik_none.solve(targets, seed), b = ik_with.solve(targets, seed);
@@ -190,9 +190,9 @@ TEST_CASE("DLS pose IK: random reachable JACO poses from mid-limits converge to 
   const int samples = 300;
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
-    const Configuration<DhJaco> q = hudor::retarget::random_configuration<DhJaco>(ik.bounds(), rng);
+    const Configuration<DhJaco> q = hudor::random_configuration<DhJaco>(ik.bounds().lower, ik.bounds().upper, rng);
     const Eigen::Isometry3d target = DhJaco::tip_pose(q, 0);
-    const auto r = ik.solve_pose(0, target, hudor::retarget::mid_limits<DhJaco>());
+    const auto r = ik.solve_pose(0, target, hudor::mid_limits<DhJaco>());
     REQUIRE(hudor::test::within_limits<DhJaco>(r.q));
     const Eigen::Matrix<double, 6, 1> e = hudor::retarget::pose_error<double>(target, DhJaco::tip_pose(r.q, 0));
     if (r.status == IkStatus::converged) {
@@ -231,7 +231,7 @@ TEST_CASE("GD: the paper's steps reduce the error from every nearby seed and con
   int converged = 0;
   const int samples = 300;
   for (int i = 0; i < samples; ++i) {
-    const Configuration<PlanarHand> q = hudor::retarget::random_configuration<PlanarHand>(ik.bounds(), rng);
+    const Configuration<PlanarHand> q = hudor::random_configuration<PlanarHand>(ik.bounds().lower, ik.bounds().upper, rng);
     const auto targets = PlanarHand::tip_positions(q);
     const Configuration<PlanarHand> seed = hudor::test::nearby_seed<PlanarHand>(q, 0.1, rng);
     const double start = (PlanarHand::tip_positions(seed) - targets).colwise().norm().maxCoeff();

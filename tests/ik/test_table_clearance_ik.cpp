@@ -112,9 +112,9 @@ TEST_CASE("table_exempt_links removes the table pairs of the link's whole rigid 
 TEST_CASE("TableClearanceIk reports the clearance of the hand's links but the fingertips' bodies, as their primitives give it") {
   const double height = 0.05;
   const hc::TableClearanceIk<JacoAllegro> ik(hc::Table::halfspace({0, 0, 1}, height));
-  rt::SplitMix64 rng(401);
+  hudor::SplitMix64 rng(401);
   for (int i = 0; i < 50; ++i) {
-    const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(ik.bounds(), rng);
+    const Configuration<JacoAllegro> q = hudor::random_configuration<JacoAllegro>(ik.bounds().lower, ik.bounds().upper, rng);
     const HandLowest low = hand_lowest(ik.model(), q);
     CHECK(ik.clearance_m(q) == Approx(low.others - height).margin(1e-9));
   }
@@ -125,13 +125,13 @@ TEST_CASE("TableClearanceIk reaches fingertip targets near the table with the ot
   // the lowest fingertip body and at least the margin under every other link of the hand, so a
   // solution with clearance exists (the configuration itself).
   constexpr double margin = 0.005;
-  rt::SplitMix64 rng(409);
+  hudor::SplitMix64 rng(409);
   const rt::DampedLeastSquaresIk<JacoAllegro> plain;
   int samples = 0, aware_ok = 0, aware_converged = 0, plain_under = 0;
   double worst_aware_clearance = std::numeric_limits<double>::infinity();
   const hc::TableClearanceIk<JacoAllegro> probe(hc::Table::halfspace({0, 0, 1}, 0.0));
   while (samples < 60) {
-    const Configuration<JacoAllegro> q = rt::random_configuration<JacoAllegro>(probe.bounds(), rng);
+    const Configuration<JacoAllegro> q = hudor::random_configuration<JacoAllegro>(probe.bounds().lower, probe.bounds().upper, rng);
     const HandLowest low = hand_lowest(probe.model(), q);
     // Only hands whose fingertips are their lowest part (pointing at the table), by 1 cm or more.
     if (!(low.tips + 0.01 < low.others)) continue;

@@ -1,6 +1,6 @@
 // The generic RobotModel templates: limits, clamping, random configurations, numerical Jacobians,
 // fingertip errors (on the generated Allegro hand).
-#include <random>
+#include <cmath>
 
 #include <catch2/catch.hpp>
 
@@ -14,7 +14,7 @@ using Hand = hudor::robots::AllegroHandRight;
 using Arm = hudor::robots::KinovaJ2n6s300;
 
 TEST_CASE("random configurations lie within the limits and continuous joints within [-pi, pi]") {
-  std::mt19937 rng(1);
+  hudor::SplitMix64 rng(1);
   for (int n = 0; n < 1000; ++n) {
     const auto q = hudor::random_configuration<Arm>(rng);
     CHECK(hudor::within_limits<Arm>(q));
@@ -27,7 +27,7 @@ TEST_CASE("random configurations lie within the limits and continuous joints wit
 }
 
 TEST_CASE("random configurations cover the whole range of each joint") {
-  std::mt19937 rng(2);
+  hudor::SplitMix64 rng(2);
   hudor::Configuration<Hand> lo = hudor::Configuration<Hand>::Constant(1e9), hi = -lo;
   for (int n = 0; n < 2000; ++n) {
     const auto q = hudor::random_configuration<Hand>(rng);
@@ -68,7 +68,7 @@ TEST_CASE("mid-limits configuration is the middle of every limited joint") {
 }
 
 TEST_CASE("numerical tip Jacobian agrees with the analytic one and is zero off each finger's chain") {
-  std::mt19937 rng(3);
+  hudor::SplitMix64 rng(3);
   const auto q = hudor::random_configuration<Hand>(rng);
   const auto numeric = hudor::numerical_tip_jacobian<Hand>(q, 1e-6);
   const auto analytic = Hand::tip_jacobian(q);
@@ -80,7 +80,7 @@ TEST_CASE("numerical tip Jacobian agrees with the analytic one and is zero off e
 }
 
 TEST_CASE("numerical frame Jacobian recovers the joint axis as angular velocity") {
-  std::mt19937 rng(4);
+  hudor::SplitMix64 rng(4);
   const auto q = hudor::random_configuration<Arm>(rng);
   const auto numeric = hudor::numerical_frame_jacobian<Arm>(q, 0, 1e-6);
   // Joint 0 rotates about the base z axis, whatever q: angular part (0, 0, +-1).
@@ -90,7 +90,7 @@ TEST_CASE("numerical frame Jacobian recovers the joint axis as angular velocity"
 }
 
 TEST_CASE("fingertip errors are target minus tip position and vanish at the tips themselves") {
-  std::mt19937 rng(5);
+  hudor::SplitMix64 rng(5);
   const auto q = hudor::random_configuration<Hand>(rng);
   const hudor::TipPositions<Hand> tips = Hand::tip_positions(q);
   CHECK(hudor::fingertip_errors<Hand>(q, tips).norm() == 0.0);

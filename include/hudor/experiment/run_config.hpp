@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hudor/core/files.hpp"
+#include "hudor/core/random.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/pipeline/rewarders.hpp"
 #include "hudor/policy/residual_policy.hpp"
@@ -201,10 +202,7 @@ inline void write_best_validated(const std::filesystem::path& path, int episode,
 
 /// The object start of training episode `episode` (1-based) of a run: reproducible from the seed.
 [[nodiscard]] inline std::uint64_t training_start_seed(std::uint64_t seed, int episode) {
-  std::uint64_t z = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(episode) * 0xBF58476D1CE4E5B9ULL + 0x94D049BB133111EBULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  return splitmix64_mix(seed * SplitMix64::k_increment + static_cast<std::uint64_t>(episode) * 0xBF58476D1CE4E5B9ULL + 0x94D049BB133111EBULL);
 }
 
 /// The evaluation protocol's object starts: seeds k_eval_seed + i, i = 0 .. configs-1 (never used in training).

@@ -2,9 +2,10 @@
 // Joint-space helpers for any RobotModel: limits, clamping, random configurations.
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
-#include <random>
 
+#include <hudor/core/random.hpp>
 #include <hudor/kinematics/robot_model.hpp>
 
 namespace hudor {
@@ -44,25 +45,49 @@ bool within_limits(const Eigen::MatrixBase<Derived>& q, double tolerance = 0.0) 
   return true;
 }
 
-/// A configuration drawn uniformly within the limits; continuous joints uniformly in [-pi, pi].
-template <RobotModel Robot, class Scalar = double, class Rng>
-Configuration<Robot, Scalar> random_configuration(Rng& rng) {
+/// A configuration drawn uniformly within [lower, upper] (bounds an IK narrows, say); a joint
+/// without finite bounds uniformly in [-pi, pi). Portable: the same seed, the same configuration.
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> random_configuration(const Configuration<Robot, Scalar>& lower, const Configuration<Robot, Scalar>& upper,
+                                                  SplitMix64& rng) {
   Configuration<Robot, Scalar> q;
-  for (int i = 0; i < Robot::dof; ++i) {
-    const bool limited = has_position_limits<Robot>(i);
-    const double lo = limited ? Robot::lower_limits[i] : -std::numbers::pi;
-    const double hi = limited ? Robot::upper_limits[i] : std::numbers::pi;
-    q[i] = Scalar(lo == hi ? lo : std::uniform_real_distribution<double>(lo, hi)(rng));
+  for (int j = 0; j < Robot::dof; ++j) {
+    const double lo = static_cast<double>(lower[j]), hi = static_cast<double>(upper[j]);
+    const bool finite = std::isfinite(lo) && std::isfinite(hi);
+    q[j] = static_cast<Scalar>(rng.uniform(finite ? lo : -std::numbers::pi, finite ? hi : std::numbers::pi));
   }
   return q;
 }
 
-/// The middle of the limits (0 for continuous joints): a neutral reference pose.
-template <RobotModel Robot>
-Configuration<Robot> mid_limits() {
-  Configuration<Robot> q;
-  for (int i = 0; i < Robot::dof; ++i)
-    q[i] = has_position_limits<Robot>(i) ? 0.5 * (Robot::lower_limits[i] + Robot::upper_limits[i]) : 0.0;
+/// The model's position limits as configurations (continuous joints: -inf, +inf).
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> lower_limits() {
+  Configuration<Robot, Scalar> q;
+  for (int j = 0; j < Robot::dof; ++j) q[j] = static_cast<Scalar>(Robot::lower_limits[j]);
+  return q;
+}
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> upper_limits() {
+  Configuration<Robot, Scalar> q;
+  for (int j = 0; j < Robot::dof; ++j) q[j] = static_cast<Scalar>(Robot::upper_limits[j]);
+  return q;
+}
+
+/// A configuration drawn uniformly within the model's limits; continuous joints in [-pi, pi).
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> random_configuration(SplitMix64& rng) {
+  return random_configuration<Robot, Scalar>(lower_limits<Robot, Scalar>(), upper_limits<Robot, Scalar>(), rng);
+}
+
+/// The middle of the limits (0 for joints without finite limits, the continuous ones): a neutral
+/// reference pose, the IK's posture target and TRAC-IK's seed.
+template <RobotModel Robot, class Scalar = double>
+Configuration<Robot, Scalar> mid_limits() {
+  Configuration<Robot, Scalar> q;
+  for (int j = 0; j < Robot::dof; ++j) {
+    const double lo = Robot::lower_limits[j], hi = Robot::upper_limits[j];
+    q[j] = static_cast<Scalar>(has_position_limits<Robot>(j) && std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0);
+  }
   return q;
 }
 

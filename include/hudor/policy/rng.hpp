@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <numbers>
 
+#include "hudor/core/random.hpp"
+
 namespace hudor::policy {
 
 /// xoshiro256** with Box-Muller normals. The state (4 words plus one cached normal) is plain data.
@@ -24,14 +26,8 @@ class Rng {
 
   /// Restarts the stream from a seed (splitmix64 expands it to the 256-bit state).
   void reseed(std::uint64_t seed) {
-    std::uint64_t x = seed;
-    for (auto& w : state_.s) {
-      x += 0x9E3779B97F4A7C15ULL;
-      std::uint64_t z = x;
-      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-      z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-      w = z ^ (z >> 31);
-    }
+    SplitMix64 expand(seed);
+    for (auto& w : state_.s) w = expand.next();
     state_.spare_normal = 0.0;
     state_.has_spare = 0;
   }

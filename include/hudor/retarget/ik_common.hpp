@@ -17,6 +17,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hudor/core/random.hpp"
+#include "hudor/kinematics/configuration.hpp"
 #include "hudor/kinematics/robot_model.hpp"
 
 namespace hudor::retarget {
@@ -63,12 +65,7 @@ struct JointBounds {
 
   /// The model's position limits.
   static JointBounds from_model() {
-    JointBounds b;
-    for (int j = 0; j < Robot::dof; ++j) {
-      b.lower[j] = static_cast<Scalar>(Robot::lower_limits[j]);
-      b.upper[j] = static_cast<Scalar>(Robot::upper_limits[j]);
-    }
-    return b;
+    return {lower_limits<Robot, Scalar>(), upper_limits<Robot, Scalar>()};
   }
 
   /// The projection of q onto the box.
@@ -82,18 +79,6 @@ struct JointBounds {
     return (q.array() >= lower.array()).all() && (q.array() <= upper.array()).all();
   }
 };
-
-/// The middle of every joint's range; 0 for joints without finite limits (the TRAC-IK seed).
-template <RobotModel Robot, class Scalar = double>
-Configuration<Robot, Scalar> mid_limits() {
-  Configuration<Robot, Scalar> q;
-  for (int j = 0; j < Robot::dof; ++j) {
-    const double lo = Robot::lower_limits[j];
-    const double hi = Robot::upper_limits[j];
-    q[j] = static_cast<Scalar>(std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0);
-  }
-  return q;
-}
 
 /// Which joints belong to the hand: those that do not move every tip. Arm joints sit on the
 /// chain shared by all tips. Read off the tip Jacobian's sparsity at three generic
@@ -146,42 +131,6 @@ constexpr std::array<T, N> filled_array(T value) {
   return a;
 }
 
-/// A small, portable, reproducible generator (splitmix64): restarts give bit-identical results
-/// on every platform, unlike std::uniform_real_distribution.
-class SplitMix64 {
- public:
-  explicit constexpr SplitMix64(std::uint64_t seed) : state_(seed) {}
-
-  constexpr std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-
-  /// Uniform in [0, 1).
-  constexpr double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
-  /// Uniform in [lo, hi).
-  constexpr double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-
- private:
-  std::uint64_t state_;
-};
-
-/// A configuration drawn uniformly within the bounds; joints without finite limits in [-pi, pi).
-template <RobotModel Robot, class Scalar = double>
-Configuration<Robot, Scalar> random_configuration(const JointBounds<Robot, Scalar>& bounds, SplitMix64& rng) {
-  constexpr double pi = 3.14159265358979323846;
-  Configuration<Robot, Scalar> q;
-  for (int j = 0; j < Robot::dof; ++j) {
-    const double lo = std::isfinite(static_cast<double>(bounds.lower[j])) ? static_cast<double>(bounds.lower[j]) : -pi;
-    const double hi = std::isfinite(static_cast<double>(bounds.upper[j])) ? static_cast<double>(bounds.upper[j]) : pi;
-    q[j] = static_cast<Scalar>(rng.uniform(lo, hi));
-  }
-  return q;
-}
-
 /// Random restarts, as TRAC-IK does: after the seed, starts drawn uniformly within the bounds.
 struct RestartOptions {
   int max_restarts = 0;                  ///< attempts after the one from the seed
@@ -216,7 +165,7 @@ IkResult<Robot, Scalar> solve_with_restarts(SolveOnce&& solve_once, const Config
   Scalar best_score = score(best);
   for (int r = 1; r <= options.max_restarts; ++r) {
     if (options.time_budget_us > 0 && now_us() - start_us >= options.time_budget_us) break;
-    IkResult<Robot, Scalar> attempt = solve_once(random_configuration<Robot, Scalar>(bounds, rng));
+    IkResult<Robot, Scalar> attempt = solve_once(random_configuration<Robot, Scalar>(bounds.lower, bounds.upper, rng));
     iterations += attempt.iterations;
     if (attempt.status == IkStatus::converged || score(attempt) < best_score) {
       best = attempt;
