@@ -27,7 +27,7 @@ namespace rt = hudor::retarget;
 // peak speed amplitude_j omega_j of 0.1 rad/s (arm) or 1 rad/s (hand).
 std::vector<Config> smooth_trajectory(double period_s, int frames) {
   const rt::JointBounds<Robot> b = rt::JointBounds<Robot>::from_model();
-  const Config mid = rt::mid_limits<Robot>();
+  const Config mid = hudor::mid_limits<Robot>();
   const auto hand = rt::hand_joint_mask<Robot>();
   std::vector<Config> out(frames);
   for (int k = 0; k < frames; ++k) {
@@ -68,10 +68,10 @@ void control_step(benchmark::State& state, const Solver& ik) {
 
 template <class Solver>
 void cold_solve(benchmark::State& state, const Solver& ik) {
-  rt::SplitMix64 rng(5);
+  hudor::SplitMix64 rng(5);
   std::vector<Tips> targets(1000);
-  for (auto& t : targets) t = Robot::tip_positions(rt::random_configuration<Robot>(rt::JointBounds<Robot>::from_model(), rng));
-  const Config seed = rt::mid_limits<Robot>();
+  for (auto& t : targets) t = Robot::tip_positions(hudor::random_configuration<Robot>(rng));
+  const Config seed = hudor::mid_limits<Robot>();
   std::size_t k = 0;
   long converged = 0, solves = 0, iterations = 0;
   double residual = 0;
@@ -103,8 +103,8 @@ void DlsIteration(benchmark::State& state) {
   rt::DampedLeastSquaresOptions<Robot> o;
   o.max_iterations = 1;
   const rt::DampedLeastSquaresIk<Robot> ik(o);
-  rt::SplitMix64 rng(9);
-  const Config q = rt::random_configuration<Robot>(ik.bounds(), rng);
+  hudor::SplitMix64 rng(9);
+  const Config q = hudor::random_configuration<Robot>(ik.bounds().lower, ik.bounds().upper, rng);
   Config seed = q;
   for (int j = 0; j < Robot::dof; ++j) seed[j] += rng.uniform(-0.05, 0.05);
   seed = ik.bounds().clamp(seed);
@@ -116,7 +116,7 @@ void DlsIteration(benchmark::State& state) {
 }
 
 void FkJacobian(benchmark::State& state) {
-  Config q = rt::mid_limits<Robot>();
+  Config q = hudor::mid_limits<Robot>();
   Tips p;
   hudor::TipJacobian<Robot> jac;
   for (auto _ : state) {

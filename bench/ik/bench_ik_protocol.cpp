@@ -162,15 +162,15 @@ int main(int argc, char** argv) {
   const double timeout_us = 1e3 * settings.timeout_ms;
   g_cpu_clock = settings.cpu_clock;
 
-  hudor::retarget::SplitMix64 rng(settings.seed);
+  hudor::SplitMix64 rng(settings.seed);
   const auto bounds = hudor::retarget::JointBounds<Robot>::from_model();
   std::vector<Config> truth(settings.poses);
   std::vector<Eigen::Isometry3d> targets(settings.poses);
   for (int i = 0; i < settings.poses; ++i) {
-    truth[i] = hudor::retarget::random_configuration<Robot>(bounds, rng);
+    truth[i] = hudor::random_configuration<Robot>(bounds.lower, bounds.upper, rng);
     targets[i] = Robot::tip_pose(truth[i], 0);
   }
-  const Config seed = hudor::retarget::mid_limits<Robot>();
+  const Config seed = hudor::mid_limits<Robot>();
 
   const auto run_hudor = [&](const std::string& name, const std::string& note, const auto& ik) {
     Tally tally;

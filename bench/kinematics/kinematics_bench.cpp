@@ -41,7 +41,7 @@ constexpr std::size_t k_configurations = 1024;
 template <class R = Robot>
 const std::vector<hudor::Configuration<R>>& configurations() {
   static const std::vector<hudor::Configuration<R>> qs = [] {
-    std::mt19937 rng(7);
+    hudor::SplitMix64 rng(7);
     std::vector<hudor::Configuration<R>> v;
     for (std::size_t i = 0; i < k_configurations; ++i) v.push_back(hudor::random_configuration<R>(rng));
     return v;

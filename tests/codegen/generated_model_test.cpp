@@ -17,7 +17,7 @@ using Robot = hudor::test::CodegenTestRobot;
 namespace {
 
 std::vector<hudor::Configuration<Robot>> random_configurations(int n, unsigned seed) {
-  std::mt19937 rng(seed);
+  hudor::SplitMix64 rng(seed);
   std::vector<hudor::Configuration<Robot>> qs;
   for (int i = 0; i < n; ++i) qs.push_back(hudor::random_configuration<Robot>(rng));
   return qs;

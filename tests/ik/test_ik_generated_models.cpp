@@ -31,7 +31,7 @@ TEST_CASE("JACO2: Kinova's published DH table and the generated URDF model give 
   // robot_facts 1a: the URDF end effector is DH frame 6 to 0.1 mm (rounded URDF offsets).
   hudor::SplitMix64 rng(41);
   for (int i = 0; i < 200; ++i) {
-    const Configuration<KinovaJ2n6s300> q = rt::random_configuration<KinovaJ2n6s300>(rt::JointBounds<KinovaJ2n6s300>::from_model(), rng);
+    const Configuration<KinovaJ2n6s300> q = hudor::random_configuration<KinovaJ2n6s300>(rng);
     const Eigen::Isometry3d a = KinovaJ2n6s300::tip_pose(q, 0);
     const Eigen::Isometry3d b = hudor::test::DhJaco::tip_pose(q, 0);
     CHECK((a.translation() - b.translation()).norm() < 1e-4);
@@ -72,7 +72,7 @@ TEST_CASE("DLS, JACO + Allegro: limits hold from seeds outside them, with target
 
 TEST_CASE("DLS, JACO + Allegro: fingertip targets out of reach give the best effort, status unreachable") {
   const rt::DampedLeastSquaresIk<JacoAllegro> ik;
-  const Configuration<JacoAllegro> seed = rt::mid_limits<JacoAllegro>();
+  const Configuration<JacoAllegro> seed = hudor::mid_limits<JacoAllegro>();
   Eigen::Matrix<double, 3, 4> targets;
   targets.colwise() = Eigen::Vector3d(3, 0, 0.3);  // 3 m away; the arm reaches about 1 m
   const auto r = ik.solve(targets, seed);
@@ -92,8 +92,8 @@ TEST_CASE("DLS, JACO + Allegro: cold solves with restarts are bit-identical run 
   hudor::SplitMix64 rng(107);
   for (int i = 0; i < 20; ++i) {
     const auto targets = JacoAllegro::tip_positions(hudor::random_configuration<JacoAllegro>(ik.bounds().lower, ik.bounds().upper, rng));
-    const auto a = ik.solve(targets, rt::mid_limits<JacoAllegro>());
-    const auto b = ik.solve(targets, rt::mid_limits<JacoAllegro>());
+    const auto a = ik.solve(targets, hudor::mid_limits<JacoAllegro>());
+    const auto b = ik.solve(targets, hudor::mid_limits<JacoAllegro>());
     CHECK(std::memcmp(a.q.data(), b.q.data(), sizeof(double) * 22) == 0);
     CHECK(a.restarts == b.restarts);
     CHECK(a.status == b.status);
@@ -113,8 +113,8 @@ TEST_CASE("DLS, JACO2: tool-frame poses from FK of random configurations converg
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
     const Eigen::Isometry3d target =
-        KinovaJ2n6s300::tip_pose(rt::random_configuration<KinovaJ2n6s300>(ik.bounds(), rng), 0);
-    const auto r = ik.solve_pose(0, target, rt::mid_limits<KinovaJ2n6s300>());
+        KinovaJ2n6s300::tip_pose(hudor::random_configuration<KinovaJ2n6s300>(ik.bounds().lower, ik.bounds().upper, rng), 0);
+    const auto r = ik.solve_pose(0, target, hudor::mid_limits<KinovaJ2n6s300>());
     REQUIRE(hudor::test::within_limits<KinovaJ2n6s300>(r.q));
     const Eigen::Matrix<double, 6, 1> e = rt::pose_error<double>(target, KinovaJ2n6s300::tip_pose(r.q, 0));
     if (r.status == rt::IkStatus::converged && e.head<3>().norm() <= 1e-5 && e.tail<3>().norm() <= 1e-5) ++converged;
@@ -138,7 +138,7 @@ TEST_CASE("GD, JACO + Allegro: the paper's method never leaves the limits and ne
 TEST_CASE("trajectory, JACO + Allegro: a 5 Hz demonstration-paced motion is retargeted frame to frame") {
   // Arm joints at up to 0.1 rad/s, hand joints at up to 1 rad/s, 60 frames at 5 Hz.
   const auto hand = rt::hand_joint_mask<JacoAllegro>();
-  const Configuration<JacoAllegro> mid = rt::mid_limits<JacoAllegro>();
+  const Configuration<JacoAllegro> mid = hudor::mid_limits<JacoAllegro>();
   rt::FingertipTrajectory<JacoAllegro> traj;
   Configuration<JacoAllegro> first;
   for (int k = 0; k < 60; ++k) {

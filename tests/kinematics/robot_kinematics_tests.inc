@@ -22,7 +22,7 @@ constexpr int k_configurations = 1000;
 constexpr double k_kdl_tolerance = 1e-10;  // m, rad, m/rad
 
 std::vector<hudor::Configuration<Robot>> random_configurations(int n, unsigned seed) {
-  std::mt19937 rng(seed);
+  hudor::SplitMix64 rng(seed);
   std::vector<hudor::Configuration<Robot>> qs;
   for (int i = 0; i < n; ++i) qs.push_back(hudor::random_configuration<Robot>(rng));
   return qs;

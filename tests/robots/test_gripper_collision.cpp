@@ -45,7 +45,7 @@ TEST_CASE("gripper collision model: link 6 is the palm, the three fingers are on
 TEST_CASE("gripper: with the fingers open nothing touches; closed fully, the opposing fingers cross") {
   const hc::SelfCollisionModel<Gripper> model(gripper_options());
   hc::SelfCollisionData<Gripper> data(model);
-  Configuration<Gripper> q = rt::mid_limits<Gripper>();
+  Configuration<Gripper> q = hudor::mid_limits<Gripper>();
   q.tail<3>().setZero();
   hc::compute_distances(model, data, q, std::numeric_limits<double>::infinity());
   const double open_m = data.min_distance();
@@ -80,7 +80,7 @@ TEST_CASE("fingertip IK with the table rows on the gripper: tips pressed into th
     hc::compute_distances(model, data, x, std::numeric_limits<double>::infinity());
     return data.min_distance();
   };
-  rt::SplitMix64 rng(301);
+  hudor::SplitMix64 rng(301);
   double lowest_m = std::numeric_limits<double>::infinity(), lowest_tips_only_m = lowest_m;
   const int samples = 50;
   for (int i = 0; i < samples; ++i) {

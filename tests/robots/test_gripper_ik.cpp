@@ -37,10 +37,10 @@ TEST_CASE("gripper: the three finger joints are the hand, the six arm joints mov
 TEST_CASE("gripper: the 9 x 9 fingertip Jacobian is full rank but ill-conditioned at every random configuration") {
   // Three tips on one-joint fingers: relative to the hand the tips' triangle moves along three arcs,
   // so one direction of fingertip motion needs large joint motion everywhere.
-  rt::SplitMix64 rng(213);
+  hudor::SplitMix64 rng(213);
   std::vector<double> smallest, largest;
   for (int i = 0; i < 1000; ++i) {
-    const Eigen::Matrix<double, 9, 9> j = Gripper::tip_jacobian(rt::random_configuration<Gripper>(rt::JointBounds<Gripper>::from_model(), rng));
+    const Eigen::Matrix<double, 9, 9> j = Gripper::tip_jacobian(hudor::random_configuration<Gripper>(rng));
     const Eigen::Matrix<double, 9, 1> sv = Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>>(j).singularValues();
     smallest.push_back(sv(8));
     largest.push_back(sv(0));
@@ -56,11 +56,11 @@ TEST_CASE("gripper: the 9 x 9 fingertip Jacobian is full rank but ill-conditione
 
 TEST_CASE("DLS, gripper: reachable fingertip targets from nearby seeds converge below 1 mm") {
   const rt::DampedLeastSquaresIk<Gripper> ik;
-  rt::SplitMix64 rng(201);
+  hudor::SplitMix64 rng(201);
   const int samples = 2000;
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
-    const Configuration<Gripper> q = rt::random_configuration<Gripper>(ik.bounds(), rng);
+    const Configuration<Gripper> q = hudor::random_configuration<Gripper>(ik.bounds().lower, ik.bounds().upper, rng);
     const auto targets = Gripper::tip_positions(q);
     const auto r = ik.solve(targets, hudor::test::nearby_seed<Gripper>(q, 0.3, rng));
     REQUIRE(hudor::test::within_limits<Gripper>(r.q));
@@ -74,12 +74,12 @@ TEST_CASE("DLS, gripper: cold solves from mid-limits with 50 restarts reach rand
   rt::DampedLeastSquaresOptions<Gripper> o;
   o.restarts.max_restarts = 50;
   const rt::DampedLeastSquaresIk<Gripper> ik(o);
-  rt::SplitMix64 rng(203);
+  hudor::SplitMix64 rng(203);
   const int samples = 300;
   int converged = 0;
   for (int i = 0; i < samples; ++i) {
-    const auto targets = Gripper::tip_positions(rt::random_configuration<Gripper>(ik.bounds(), rng));
-    const auto r = ik.solve(targets, rt::mid_limits<Gripper>());
+    const auto targets = Gripper::tip_positions(hudor::random_configuration<Gripper>(ik.bounds().lower, ik.bounds().upper, rng));
+    const auto r = ik.solve(targets, hudor::mid_limits<Gripper>());
     REQUIRE(hudor::test::within_limits<Gripper>(r.q));
     if (r.status == rt::IkStatus::converged && worst_tip_error(r.q, targets) < 1e-3) ++converged;
   }
@@ -90,7 +90,7 @@ TEST_CASE("DLS, gripper: cold solves from mid-limits with 50 restarts reach rand
 TEST_CASE("DLS, gripper: fingertips 2 and 3 farther apart than the fingers open are unreachable; best effort splits the gap") {
   // Tips 2 and 3 depend on fingers 2 and 3 only (q7, q8): their widest spread, over a 0.01 rad grid.
   double widest_m = 0.0;
-  Configuration<Gripper> q = rt::mid_limits<Gripper>();
+  Configuration<Gripper> q = hudor::mid_limits<Gripper>();
   for (double a = 0.0; a <= 1.51; a += 0.01)
     for (double b = 0.0; b <= 1.51; b += 0.01) {
       q[7] = a;
@@ -101,16 +101,16 @@ TEST_CASE("DLS, gripper: fingertips 2 and 3 farther apart than the fingers open 
   rt::DampedLeastSquaresOptions<Gripper> o;
   o.restarts.max_restarts = 20;
   const rt::DampedLeastSquaresIk<Gripper> ik(o);
-  rt::SplitMix64 rng(207);
+  hudor::SplitMix64 rng(207);
   for (int i = 0; i < 50; ++i) {
-    auto targets = Gripper::tip_positions(rt::random_configuration<Gripper>(ik.bounds(), rng));
+    auto targets = Gripper::tip_positions(hudor::random_configuration<Gripper>(ik.bounds().lower, ik.bounds().upper, rng));
     // Push tips 2 and 3 apart symmetrically to 5 cm beyond the widest spread.
     const Eigen::Vector3d mid = 0.5 * (targets.col(1) + targets.col(2));
     const Eigen::Vector3d dir = (targets.col(1) - targets.col(2)).normalized();
     const double spread_m = widest_m + 0.05;
     targets.col(1) = mid + 0.5 * spread_m * dir;
     targets.col(2) = mid - 0.5 * spread_m * dir;
-    const auto r = ik.solve(targets, rt::mid_limits<Gripper>());
+    const auto r = ik.solve(targets, hudor::mid_limits<Gripper>());
     REQUIRE(hudor::test::within_limits<Gripper>(r.q));
     CHECK(r.status != rt::IkStatus::converged);
     // One of the two tips stays at least half the excess away.
@@ -128,13 +128,13 @@ TEST_CASE("DLS, gripper: fingertips each moved 5 mm off a reachable triangle are
   rt::DampedLeastSquaresOptions<Gripper> o;
   o.restarts.max_restarts = 20;
   const rt::DampedLeastSquaresIk<Gripper> ik(o);
-  rt::SplitMix64 rng(211);
+  hudor::SplitMix64 rng(211);
   const int samples = 400;
   const double offset_m = 0.005;
   int converged = 0;
   double worst_m = 0.0;
   for (int i = 0; i < samples; ++i) {
-    const Configuration<Gripper> q = rt::random_configuration<Gripper>(ik.bounds(), rng);
+    const Configuration<Gripper> q = hudor::random_configuration<Gripper>(ik.bounds().lower, ik.bounds().upper, rng);
     auto targets = Gripper::tip_positions(q);
     for (int t = 0; t < 3; ++t)
       targets.col(t) += offset_m * Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
