@@ -40,10 +40,12 @@ struct PushedObject {
   }
   /// The frame in colour: the object blue (its texture in the blue channel), the rest grey.
   [[nodiscard]] cv::Mat frame(int t) const {
-    const std::vector<Box> occluders = covered(t) ? std::vector<Box>{hand(t)} : std::vector<Box>{};
-    const cv::Mat grey = hudor::test::render_object_scene(size, object, box, background, motion(t), occluders);
+    return frame_at(motion(t), covered(t) ? std::vector<Box>{hand(t)} : std::vector<Box>{});
+  }
+  /// The object moved by m, behind the occluders.
+  [[nodiscard]] cv::Mat frame_at(const Similarity2& m, const std::vector<Box>& occluders) const {
+    const cv::Mat grey = hudor::test::render_object_scene(size, object, box, background, m, occluders);
     cv::Mat bgr(size, CV_8UC3);
-    const Similarity2 m = motion(t);
     for (int y = 0; y < size.height; ++y)
       for (int x = 0; x < size.width; ++x) {
         const unsigned char v = grey.at<unsigned char>(y, x);
@@ -130,6 +132,39 @@ TEST_CASE("with no object colour in view the mask-guided tracker keeps the last 
   guided.update(dark);
   CHECK(guided.positions() == before);
   CHECK_FALSE(guided.visible().any());
+}
+
+TEST_CASE("an object that moves out of sight and lands in full view is found where it landed", "[tracking][mask_guided]") {
+  // A card knocked off its box: the hand hides it, and it lands elsewhere within a frame. Every
+  // point is lost; the mask, as large as in the first frame, shows where the whole object is now.
+  const PushedObject scene;
+  const Eigen::Matrix2Xf queries = hudor::test::lattice_in(scene.box, 8, 8);
+  MaskGuidedTracker<> guided(blue_options());
+  RigidObjectTracker rigid;
+  Similarity2 m;
+  m.centre_px = {100, 90};
+  guided.initialize(scene.frame_at(m, {}), queries);
+  rigid.initialize(scene.frame_at(m, {}), queries);
+  const Eigen::Vector2f start = guided.positions().rowwise().mean();
+  const Box hand{20, 30, 180, 150};  // over the whole object
+  guided.update(scene.frame_at(m, {hand}));
+  rigid.update(scene.frame_at(m, {hand}));
+  m.translation_px = {110.0, 45.0};  // far beyond a frame's capture range
+  for (int t = 0; t < 3; ++t) {
+    const cv::Mat f = scene.frame_at(m, {});
+    guided.update(f);
+    rigid.update(f);
+  }
+  const Eigen::Vector2f truth = start + Eigen::Vector2f(110.0f, 45.0f);
+  INFO("guided at " << guided.positions().rowwise().mean().transpose() << ", rigid at " << rigid.positions().rowwise().mean().transpose()
+                    << ", truth " << truth.transpose());
+  CHECK((rigid.positions().rowwise().mean() - truth).norm() > 50.0);  // the inner tracker alone stays behind
+  CHECK((guided.positions().rowwise().mean() - truth).norm() < 2.0);
+  CHECK(guided.restarts() >= 1);
+  // Followed again from there: the next small motion is tracked.
+  m.translation_px = {113.0, 45.0};
+  guided.update(scene.frame_at(m, {}));
+  CHECK((guided.positions().rowwise().mean() - (truth + Eigen::Vector2f(3.0f, 0.0f))).norm() < 1.0);
 }
 
 TEST_CASE("mask-guided tracker options out of range are refused, naming the field", "[tracking][mask_guided][errors]") {

@@ -19,6 +19,11 @@
 //    centroid when the mask kept its area within 25 %), every point becomes invisible (an
 //    estimate), and the inner tracker restarts on a grid of the visible mask's interior, if that
 //    grid has min_points points;
+//  - when the inner tracker has lost the object but its colour mask is about as large as in the
+//    first frame (within 20 % below, 25 % above), the whole object is in view again: the points
+//    move so that their centroid sits where it sat on the first frame's mask (a translation; a
+//    card that fell off its box faster than the inner tracker's capture range is found where it
+//    landed, instead of held where it was last followed), and the inner tracker restarts there;
 //  - with nothing of the object in view, the points keep their last estimate, invisible.
 // While every point the inner tracker sees lies on the object's colour and it has not restarted,
 // it reports exactly what the inner tracker reports.
@@ -85,7 +90,10 @@ class MaskGuidedTracker {
     visible_.setConstant(queries_px.cols(), true);
     on_queries_ = true;
     mask_ = hsv_in_range(first_frame, options_.mask_hsv);
-    remember_mask(cv::countNonZero(mask_));
+    first_mask_pixels_ = cv::countNonZero(mask_);
+    remember_mask(first_mask_pixels_);
+    // Where the points' centroid sits on the unoccluded object's mask.
+    first_offset_ = mask_known_ ? Eigen::Vector2f(queries_px.rowwise().mean() - last_centroid_) : Eigen::Vector2f::Zero();
     restarts_ = 0;
   }
 
@@ -122,8 +130,10 @@ class MaskGuidedTracker {
     // dragged along by it): the object holds this frame unless nothing is followed and its mask,
     // about as large as before, moved in view.
     Eigen::Vector2f shift = Eigen::Vector2f::Zero();
-    if (followed == 0 && mask_pixels >= options_.min_mask_pixels && mask_known_ && mask_pixels >= 0.8 * last_mask_pixels_ &&
-        mask_pixels <= 1.25 * last_mask_pixels_)
+    const bool mask_seen = mask_pixels >= options_.min_mask_pixels;
+    if (mask_seen && first_mask_pixels_ >= options_.min_mask_pixels && about_as_large(mask_pixels, first_mask_pixels_))
+      shift = centroid(mask_) + first_offset_ - positions_.rowwise().mean();  // the whole object in view
+    else if (followed == 0 && mask_seen && mask_known_ && about_as_large(mask_pixels, last_mask_pixels_))
       shift = centroid(mask_) - last_centroid_;
     positions_.colwise() += shift;
     remember_mask(mask_pixels);
@@ -150,6 +160,9 @@ class MaskGuidedTracker {
  private:
   // Only called on a mask of at least min_mask_pixels (>= 1) pixels.
   static Eigen::Vector2f centroid(const cv::Mat& mask) { return mask_centroid(mask).centroid_px.value().cast<float>(); }
+
+  // A mask of `pixels` pixels against one of `reference` pixels: the same view of the object.
+  static bool about_as_large(int pixels, int reference) { return pixels >= 0.8 * reference && pixels <= 1.25 * reference; }
 
   void remember_mask(int pixels) {
     mask_known_ = pixels >= options_.min_mask_pixels;
@@ -215,6 +228,8 @@ class MaskGuidedTracker {
   cv::Mat mask_, closed_, interior_;
   Visibility on_object_;
   int last_mask_pixels_ = 0;
+  int first_mask_pixels_ = 0;
+  Eigen::Vector2f first_offset_ = Eigen::Vector2f::Zero();
   bool mask_known_ = false;
   Eigen::Vector2f last_centroid_ = Eigen::Vector2f::Zero();
   Eigen::Matrix<float, 2, 3> motion_ = Eigen::Matrix<float, 2, 3>::Zero();
