@@ -105,7 +105,7 @@ class IdealArmEnvironment {
   [[nodiscard]] const env::CameraFrame& camera_frame() const { return frame_; }
   [[nodiscard]] env::CameraInfo camera() const {
     env::CameraInfo info;
-    info.intrinsics = {8, 6, 10.0, 10.0, 4.0, 3.0};
+    info.intrinsics = {8, 6, 10.0, 10.0, 4.0, 3.0, {}};
     info.H_CW.translation() = Eigen::Vector3d(0.1, 0.2, 1.0);
     return info;
   }

@@ -44,8 +44,8 @@ void check_same(const RecordedSession<TwoLinkArm>& a, const RecordedSession<TwoL
   CHECK(a.control_period_s == b.control_period_s);
   CHECK(a.H_RW.matrix() == b.H_RW.matrix());
   CHECK(a.camera.H_CW.matrix() == b.camera.H_CW.matrix());
-  CHECK(a.camera.intrinsics.fx == b.camera.intrinsics.fx);
-  CHECK(a.camera.intrinsics.width == b.camera.intrinsics.width);
+  CHECK(a.camera.intrinsics.fx_px == b.camera.intrinsics.fx_px);
+  CHECK(a.camera.intrinsics.width_px == b.camera.intrinsics.width_px);
   for (std::size_t i = 0; i < a.joint_states.size(); ++i) {
     CHECK(a.joint_states[i].stamp_s == b.joint_states[i].stamp_s);
     CHECK(a.joint_states[i].q == b.joint_states[i].q);

@@ -75,7 +75,7 @@ pl::HumanReference reference_from(const PointTracksf& tracks, int width, int hei
 
 TEST_CASE("back-projecting the image of a point on a horizontal plane returns the point") {
   hudor::env::CameraInfo camera;
-  camera.intrinsics = {480, 480, 579.4, 579.4, 240.0, 240.0};
+  camera.intrinsics = {480, 480, 579.4, 579.4, 240.0, 240.0, {}};
   // A camera at (0.55, 0, 0.6) looking at (-0.05, 0, 0), OpenCV axes (x right, y down, z forward).
   const Eigen::Vector3d eye(0.55, 0.0, 0.6), target(-0.05, 0.0, 0.0);
   const Eigen::Vector3d z = (target - eye).normalized();
@@ -85,7 +85,7 @@ TEST_CASE("back-projecting the image of a point on a horizontal plane returns th
   camera.H_CW.translation() = eye;
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.04, -0.08, 0.002), Eigen::Vector3d(-0.1, 0.12, 0.045), Eigen::Vector3d(0.2, -0.2, 0.0)}) {
     const Eigen::Vector3d c = camera.H_CW.inverse() * p;
-    const Eigen::Vector2d px(camera.intrinsics.fx * c.x() / c.z() + camera.intrinsics.cx, camera.intrinsics.fy * c.y() / c.z() + camera.intrinsics.cy);
+    const Eigen::Vector2d px = camera.intrinsics.project(c);
     CHECK((pl::back_project_to_plane(camera, px, p.z()) - p).norm() < 1e-12);
   }
   // A plane above the camera is refused.

@@ -72,10 +72,10 @@ TEST_CASE("ros: the camera's frames arrive as RGB, pixel for pixel the video's, 
   Rig rig((hudor::test::shared_dir() / k_robot_video).string());
   hr::RosEnvironment<Robot> bridge(episode_options(rig.spy));
   const env::CameraInfo camera = bridge.camera();
-  CHECK(camera.intrinsics.width == 480);
-  CHECK(camera.intrinsics.height == 480);
-  CHECK(camera.intrinsics.fx == 500.0);
-  CHECK(camera.intrinsics.cx == 240.0);
+  CHECK(camera.intrinsics.width_px == 480);
+  CHECK(camera.intrinsics.height_px == 480);
+  CHECK(camera.intrinsics.fx_px == 500.0);
+  CHECK(camera.intrinsics.cx_px == 240.0);
   rig.spy.control("restart video");
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const env::CameraFrame& frame = bridge.camera_frame();

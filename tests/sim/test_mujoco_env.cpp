@@ -35,7 +35,7 @@ void write_png(const hudor::env::RgbImage& image, const std::string& name) {
 
 Eigen::Vector2d project(const hudor::env::CameraInfo& cam, const Eigen::Vector3d& p_w) {
   const Eigen::Vector3d p_c = cam.H_CW.inverse() * p_w;
-  return {cam.intrinsics.fx * p_c.x() / p_c.z() + cam.intrinsics.cx, cam.intrinsics.fy * p_c.y() / p_c.z() + cam.intrinsics.cy};
+  return cam.intrinsics.project(p_c);
 }
 
 }  // namespace
@@ -163,7 +163,7 @@ TEST_CASE("the ArUco marker is detected in a rendered frame at its pose in the s
     CHECK(nearest_px < 1.5);
   }
   const auto& k = env.camera().intrinsics;
-  const cv::Matx33d camera_matrix(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  const cv::Matx33d camera_matrix(k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1);
   std::vector<cv::Vec3d> rvecs, tvecs;
   cv::aruco::estimatePoseSingleMarkers(corners, 0.05, camera_matrix, cv::Mat(), rvecs, tvecs);
   // The marker's centre and normal, in the camera frame, from the scene.

@@ -170,7 +170,7 @@ TEST_CASE("the demonstration's first frame shows the paper under its colour mask
   // The mask's centroid sits near the projection of the sheet's centre.
   const auto cam = scene.env.camera();
   const Eigen::Vector3d c = cam.H_CW.inverse() * scene.env.scene().body_pose("paper").translation();
-  const Eigen::Vector2d uv(cam.intrinsics.fx * c.x() / c.z() + cam.intrinsics.cx, cam.intrinsics.fy * c.y() / c.z() + cam.intrinsics.cy);
+  const Eigen::Vector2d uv = cam.intrinsics.project(c);
   CHECK((Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00) - uv).norm() < 10.0);
 }
 
@@ -406,7 +406,7 @@ TEST_CASE("every task's object fills its colour mask, speckle texture included",
       }
     REQUIRE(geoms > 0);
     const Eigen::Vector3d c = cam.H_CW.inverse() * (centre / geoms);
-    const Eigen::Vector2d uv(cam.intrinsics.fx * c.x() / c.z() + cam.intrinsics.cx, cam.intrinsics.fy * c.y() / c.z() + cam.intrinsics.cy);
+    const Eigen::Vector2d uv = cam.intrinsics.project(c);
     const cv::Moments m = cv::moments(mask, true);
     INFO(name << ": " << m.m00 << " mask pixels");
     REQUIRE(m.m00 > 300);

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hudor/core/camera.hpp"
 #include "hudor/core/error.hpp"
 #include "hudor/kinematics/robot_model.hpp"
 
@@ -49,21 +50,7 @@ struct CameraFrame {
   RgbImage image;
 };
 
-/// Pinhole intrinsics (px), no distortion (rectified images).
-struct CameraIntrinsics {
-  int width = 0;
-  int height = 0;
-  double fx = 0.0;
-  double fy = 0.0;
-  double cx = 0.0;
-  double cy = 0.0;
-
-  [[nodiscard]] Eigen::Matrix3d matrix() const {
-    Eigen::Matrix3d k;
-    k << fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0;
-    return k;
-  }
-};
+using hudor::CameraIntrinsics;  ///< core/camera.hpp; the environment's images are rectified (no distortion)
 
 /// The camera's intrinsics and its pose H_CW (camera coordinates to world coordinates).
 struct CameraInfo {

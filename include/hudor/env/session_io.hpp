@@ -121,8 +121,9 @@ void save_session(const std::filesystem::path& dir, const RecordedSession<Robot>
   j["control_period_s"] = session.control_period_s;
   j["H_RW"] = internal::isometry_to_json(session.H_RW);
   const CameraIntrinsics& k = session.camera.intrinsics;
-  j["camera"] = {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+  j["camera"] = {{"width", k.width_px}, {"height", k.height_px}, {"fx", k.fx_px}, {"fy", k.fy_px}, {"cx", k.cx_px}, {"cy", k.cy_px},
                  {"H_CW", internal::isometry_to_json(session.camera.H_CW)}};
+  if (!k.distortion.empty()) j["camera"]["distortion"] = k.distortion;
   nlohmann::json states = nlohmann::json::array();
   for (const auto& s : session.joint_states) {
     const Eigen::Map<const Eigen::VectorXd> tips(s.tip_positions.data(), s.tip_positions.size());
@@ -174,7 +175,8 @@ template <RobotModel Robot>
   const auto cam = field<nlohmann::json>(j, "camera", file, "");
   s.camera.intrinsics = {field<int>(cam, "width", file, "camera."),  field<int>(cam, "height", file, "camera."),
                          field<double>(cam, "fx", file, "camera."), field<double>(cam, "fy", file, "camera."),
-                         field<double>(cam, "cx", file, "camera."), field<double>(cam, "cy", file, "camera.")};
+                         field<double>(cam, "cx", file, "camera."), field<double>(cam, "cy", file, "camera."), {}};
+  if (cam.contains("distortion")) s.camera.intrinsics.distortion = field<std::vector<double>>(cam, "distortion", file, "camera.");
   s.camera.H_CW = internal::isometry_from_json(field<nlohmann::json>(cam, "H_CW", file, "camera."), file, "camera.H_CW");
   using TipVector = Eigen::Matrix<double, 3 * Robot::num_tips, 1>;
   for (const auto& state : field<nlohmann::json>(j, "joint_states", file, "")) {

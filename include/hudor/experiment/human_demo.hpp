@@ -124,12 +124,7 @@ template <RobotModel Robot>
   demo.frames.path = "frames";
   demo.frames.image_extension = ".png";
   const env::CameraInfo camera = env.camera();
-  demo.intrinsics.width_px = camera.intrinsics.width;
-  demo.intrinsics.height_px = camera.intrinsics.height;
-  demo.intrinsics.fx_px = camera.intrinsics.fx;
-  demo.intrinsics.fy_px = camera.intrinsics.fy;
-  demo.intrinsics.cx_px = camera.intrinsics.cx;
-  demo.intrinsics.cy_px = camera.intrinsics.cy;
+  demo.intrinsics = camera.intrinsics;
   demo.calibration.H_OW = H_WM * run.headset_errors.H_OW_estimated;  // what the user's calibration would give
   demo.calibration.H_RW = H_WM * env.robot_base_pose();
   demo.calibration.H_CW = H_WM * camera.H_CW;

@@ -165,7 +165,7 @@ class TaskSession {
       p.z() += raise_m;
       const Eigen::Vector3d c = H_WC * p;
       const env::CameraIntrinsics& i = camera.intrinsics;
-      out.emplace_back(i.fx * c.x() / c.z() + i.cx, i.fy * c.y() / c.z() + i.cy);
+      out.push_back(i.project(c));
     }
     return out;
   }

@@ -61,7 +61,7 @@ struct ObjectObserverOptions {
 /// (world z up). Throws PipelineError if the ray does not point down at the plane.
 [[nodiscard]] inline Eigen::Vector3d back_project_to_plane(const env::CameraInfo& camera, const Eigen::Vector2d& px, double plane_z_m) {
   const env::CameraIntrinsics& k = camera.intrinsics;
-  const Eigen::Vector3d ray_c((px.x() - k.cx) / k.fx, (px.y() - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d ray_c((px.x() - k.cx_px) / k.fx_px, (px.y() - k.cy_px) / k.fy_px, 1.0);
   const Eigen::Vector3d ray_w = camera.H_CW.linear() * ray_c;
   const Eigen::Vector3d origin = camera.H_CW.translation();
   if (!(ray_w.z() < 0) || !(origin.z() > plane_z_m))

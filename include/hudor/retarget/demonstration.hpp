@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hudor/core/camera.hpp"
 #include "hudor/retarget/calibration.hpp"
 #include "hudor/retarget/io_detail.hpp"
 
@@ -55,23 +56,7 @@ struct PinchEvents {
   double end_s = 0.0;
 };
 
-/// Pinhole intrinsics with OpenCV's distortion model (k1 k2 p1 p2 [k3 [k4 k5 k6 ...]]).
-struct CameraIntrinsics {
-  int width_px = 0;
-  int height_px = 0;
-  double fx_px = 0.0;
-  double fy_px = 0.0;
-  double cx_px = 0.0;
-  double cy_px = 0.0;
-  std::vector<double> distortion;  ///< 0, 4, 5, 8, 12 or 14 coefficients
-
-  /// K = [fx 0 cx; 0 fy cy; 0 0 1].
-  [[nodiscard]] Eigen::Matrix3d camera_matrix() const {
-    Eigen::Matrix3d K;
-    K << fx_px, 0.0, cx_px, 0.0, fy_px, cy_px, 0.0, 0.0, 1.0;
-    return K;
-  }
-};
+using hudor::CameraIntrinsics;  ///< core/camera.hpp
 
 enum class FrameSource { video, images };
 

@@ -60,20 +60,21 @@ inline void to_rgb_image(const ImageMessage& msg, const std::string& topic, env:
   }
 }
 
-/// The intrinsics of a CameraInfo message (K row-major: fx 0 cx / 0 fy cy / 0 0 1); throws RosError
-/// naming the topic and the field for a non-positive size or focal length.
-[[nodiscard]] inline env::CameraIntrinsics to_intrinsics(const CameraInfoMessage& msg, const std::string& topic) {
-  env::CameraIntrinsics k;
-  k.width = static_cast<int>(msg.width);
-  k.height = static_cast<int>(msg.height);
-  k.fx = msg.K[0];
-  k.cx = msg.K[2];
-  k.fy = msg.K[4];
-  k.cy = msg.K[5];
-  if (k.width <= 0 || k.height <= 0)
-    throw RosError(topic + ": fields 'width', 'height': " + std::to_string(k.width) + " x " + std::to_string(k.height) + " is empty");
-  if (!(k.fx > 0) || !(k.fy > 0))
-    throw RosError(topic + ": field 'K': focal lengths fx = " + std::to_string(k.fx) + ", fy = " + std::to_string(k.fy) + " must be positive");
+/// The intrinsics of a CameraInfo message (K row-major: fx 0 cx / 0 fy cy / 0 0 1; D the distortion
+/// coefficients); throws RosError naming the topic and the field for a non-positive size or focal length.
+[[nodiscard]] inline CameraIntrinsics to_intrinsics(const CameraInfoMessage& msg, const std::string& topic) {
+  CameraIntrinsics k;
+  k.width_px = static_cast<int>(msg.width);
+  k.height_px = static_cast<int>(msg.height);
+  k.fx_px = msg.K[0];
+  k.cx_px = msg.K[2];
+  k.fy_px = msg.K[4];
+  k.cy_px = msg.K[5];
+  k.distortion.assign(msg.D.begin(), msg.D.end());
+  if (k.width_px <= 0 || k.height_px <= 0)
+    throw RosError(topic + ": fields 'width', 'height': " + std::to_string(k.width_px) + " x " + std::to_string(k.height_px) + " is empty");
+  if (!(k.fx_px > 0) || !(k.fy_px > 0))
+    throw RosError(topic + ": field 'K': focal lengths fx = " + std::to_string(k.fx_px) + ", fy = " + std::to_string(k.fy_px) + " must be positive");
   return k;
 }
 
@@ -118,9 +119,9 @@ class CameraFeed {
     std::lock_guard lock(mutex_);
     if (!error_.empty()) throw RosError(error_);
     if (!has_info_) throw RosError(topics_.info + ": no camera info received yet");
-    if (!frame_.image.empty() && (frame_.image.width != intrinsics_.width || frame_.image.height != intrinsics_.height))
-      throw RosError(topics_.info + ": fields 'width', 'height': " + std::to_string(intrinsics_.width) + " x " +
-                     std::to_string(intrinsics_.height) + " but the images on " + topics_.image + " are " + std::to_string(frame_.image.width) +
+    if (!frame_.image.empty() && (frame_.image.width != intrinsics_.width_px || frame_.image.height != intrinsics_.height_px))
+      throw RosError(topics_.info + ": fields 'width', 'height': " + std::to_string(intrinsics_.width_px) + " x " +
+                     std::to_string(intrinsics_.height_px) + " but the images on " + topics_.image + " are " + std::to_string(frame_.image.width) +
                      " x " + std::to_string(frame_.image.height));
     return intrinsics_;
   }

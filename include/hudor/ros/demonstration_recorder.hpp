@@ -156,8 +156,7 @@ class DemonstrationRecorder {
     std::lock_guard lock(mutex_);
     if (has_intrinsics_ || !error_.empty()) return;
     try {
-      const env::CameraIntrinsics k = to_intrinsics(m, options_.camera.info);
-      demo_.intrinsics = {k.width, k.height, k.fx, k.fy, k.cx, k.cy, std::vector<double>(m.D.begin(), m.D.end())};
+      demo_.intrinsics = to_intrinsics(m, options_.camera.info);
       has_intrinsics_ = true;
     } catch (const RosError& e) {
       error_ = e.what();

@@ -356,7 +356,7 @@ class MujocoScene {
     const CameraSpec& cam = options_.camera;
     env::CameraInfo info;
     const double fy = 0.5 * cam.height / std::tan(0.5 * model_->cam_fovy[camera_id_] * M_PI / 180.0);
-    info.intrinsics = {cam.width, cam.height, fy, fy, 0.5 * cam.width - 0.5, 0.5 * cam.height - 0.5};
+    info.intrinsics = {cam.width, cam.height, fy, fy, 0.5 * cam.width - 0.5, 0.5 * cam.height - 0.5, {}};
     const Eigen::Matrix3d mujoco_axes = Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>>(model_->cam_mat0 + 9 * camera_id_);
     info.H_CW.linear() = mujoco_axes * Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
     info.H_CW.translation() = Eigen::Map<const Eigen::Vector3d>(model_->cam_pos0 + 3 * camera_id_);
