@@ -15,6 +15,7 @@
 
 #include "hudor/core/files.hpp"
 #include "hudor/experiment/app_main.hpp"
+#include "hudor/experiment/error.hpp"
 #include "hudor/experiment/human_demo.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 
@@ -40,7 +41,7 @@ int run(int argc, char** argv) {
   hudor::StagedDirectory staged(out, args.has("--force"), "--out");
   const auto run = ex::make_human_demonstration<hudor::robots::JacoAllegro>(description, robot, staged.path(), demo_options);
   if (!std::isfinite(run.result.measure))
-    throw hudor::sim::SimError(out.string() + ": the demonstration's measure is " + std::to_string(run.result.measure));
+    throw ex::ExperimentError(out.string() + ": the demonstration's measure is " + std::to_string(run.result.measure));
   staged.commit();
   std::cout << nlohmann::json{{"task", task}, {"success", run.result.success}, {"measure", run.result.measure}}.dump() << "\n";
   return ex::ExitStatus::ok;

@@ -19,6 +19,7 @@
 
 #include "hudor/core/cleanup.hpp"
 #include "hudor/experiment/app_main.hpp"
+#include "hudor/experiment/error.hpp"
 #include "hudor/experiment/session_options.hpp"
 #include "hudor/experiment/task_session.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
@@ -42,8 +43,8 @@ int run(int argc, char** argv) {
   const sim::TaskDescription& d = session.description();
   const ex::SimEpisode<Robot> episode = session.run(session.demo_objects(), nullptr, hudor::pipeline::ResidualMode::replay, false, "replay");
   if (!std::isfinite(episode.result.measure) || !std::isfinite(episode.rollout.min_clearance_m))
-    throw sim::SimError(options.demo_dir.string() + ": the replay's measure (" + std::to_string(episode.result.measure) + ") or link clearance (" +
-                        std::to_string(episode.rollout.min_clearance_m) + " m) is not finite");
+    throw ex::ExperimentError(options.demo_dir.string() + ": the replay's measure (" + std::to_string(episode.result.measure) + ") or link clearance (" +
+                               std::to_string(episode.rollout.min_clearance_m) + " m) is not finite");
   for (const std::string& line : episode.rollout.refusals) std::cerr << "hudor-replay: refused " << line << "\n";
   nlohmann::json stages = nlohmann::json::array();
   for (const sim::Stage& s : episode.result.stages) stages.push_back({{"name", s.name}, {"reached", s.reached}});

@@ -97,6 +97,13 @@ TEST_CASE("a run stopped after 2 episodes and resumed to 4 repeats the straight 
       INFO("row " << row << ", column " << straight[0][column]);
       CHECK(continued[row][column] == straight[row][column]);
     }
+  // Resumed again to the 4 it holds: nothing to train, said so, and the log unchanged.
+  const std::string log_before = read_text(split / "train_log.csv");
+  const Run again = run(base + " --episodes 4 --resume", f.scratch);
+  INFO("stderr: " << again.err);
+  REQUIRE(again.exit_code == 0);
+  CHECK((again.out + again.err).find("already holds 4 episodes") != std::string::npos);
+  CHECK(read_text(split / "train_log.csv") == log_before);
 }
 
 TEST_CASE("a validated run keeps the policy whose mean action scored the highest mean reward on the validation starts") {

@@ -134,6 +134,9 @@ TEST_CASE("the validation log keeps the validations of the checkpoint's episodes
     REQUIRE(resumed.kept_means().size() == 1);
     CHECK(resumed.kept_means()[0].episode == 5);
     CHECK(resumed.kept_means()[0].mean_reward == Approx(-3.0));  // what the validation selector restarts from
+    CHECK(resumed.kept_means()[0].successes == 1);
+    CHECK(resumed.kept_means()[0].episodes == 2);
+    CHECK(resumed.kept_means()[0].mean_measure == Approx(1.8));
   }
   auto lines = lines_of(csv);
   REQUIRE(lines.size() == 3);
@@ -142,6 +145,36 @@ TEST_CASE("the validation log keeps the validations of the checkpoint's episodes
   // A validation with fewer rows than the run's starts is refused naming the file and the line.
   std::ofstream(csv, std::ios::app) << "7,0,1000000,-1,0,0\n";
   CHECK_THROWS_WITH(ex::ValidationLog(csv, 9, true, 2), Catch::Contains(csv.string()) && Catch::Contains("line 4") && Catch::Contains("1 rows"));
+}
+
+TEST_CASE("a validation's mean is the one the run keeps, logs and plots: reward, measure, successes") {
+  const ex::ValidationMean m = ex::validation_mean(25, {{0, 1000000, -4.0, false, -7.0}, {1, 1000001, -2.0, true, 6.0}, {2, 1000002, -3.0, true, 4.0}});
+  CHECK(m.episode == 25);
+  CHECK(m.episodes == 3);
+  CHECK(m.successes == 2);
+  CHECK(m.mean_reward == Approx(-3.0));
+  CHECK(m.mean_measure == Approx(1.0));
+  const ex::ValidationMean none = ex::validation_mean(5, {});
+  CHECK(none.episodes == 0);
+  CHECK(none.mean_reward == 0.0);
+  // Read back from the log, the rows group by the policy's episode in file order.
+  const fs::path csv = fresh_dir("experiment_validation_read") / "validation.csv";
+  {
+    ex::ValidationLog log(csv, 0, false, 2);
+    log.append(5, {{0, 1000000, -4.0, false, 0.5}, {1, 1000001, -2.0, true, 3.5}});
+    log.append(10, {{0, 1000000, -1.0, true, 4.0}, {1, 1000001, -3.0, false, 0.0}});
+  }
+  const auto groups = ex::read_validations(csv, ex::read_log(csv, ex::k_validation_log_header, 1));
+  REQUIRE(groups.size() == 2);
+  CHECK(groups[1].first == 10);
+  REQUIRE(groups[1].second.size() == 2);
+  CHECK(groups[1].second[1].seed == 1000001);
+  CHECK(groups[1].second[0].success);
+  CHECK(ex::validation_mean(groups[0].first, groups[0].second).mean_measure == Approx(2.0));
+  // A cell that is not a number is refused naming the file, the line and the field.
+  std::ofstream(csv, std::ios::app) << "15,0,1000000,x,0,0\n";
+  CHECK_THROWS_WITH(ex::read_validations(csv, ex::read_log(csv, ex::k_validation_log_header, 1)),
+                    Catch::Contains(csv.string()) && Catch::Contains("line 6") && Catch::Contains("'reward'"));
 }
 
 TEST_CASE("run.json records the demonstration's hash and a resume must match every setting but the folder") {

@@ -183,20 +183,10 @@ struct RunConfig {
 inline constexpr int k_selection_window = 25;
 
 /// best.json beside best_checkpoint.bin: the episode of the kept policy and how it was chosen
-/// (window 0: no full window of learning episodes, the run's last policy). Written atomically.
-inline void write_best(const std::filesystem::path& path, int episode, double mean_reward, int window) {
-  const nlohmann::json j = {{"format", "hudor-best"}, {"version", 1}, {"episode", episode},
-                            {"selected_by", window > 0 ? "the highest mean training reward over a window of learning episodes" : "last (no full window of learning episodes)"},
-                            {"window", window}, {"window_mean_reward", mean_reward}};
-  write_file_atomically<ExperimentError>(path, j.dump(2) + "\n");
-}
-
-/// best.json of a validated run: the kept policy had the highest mean reward on the validation starts.
-inline void write_best_validated(const std::filesystem::path& path, int episode, double mean_reward, const RunConfig& run) {
-  const nlohmann::json j = {{"format", "hudor-best"}, {"version", 1}, {"episode", episode},
-                            {"selected_by", "the highest mean reward of the policy's mean action on the validation starts"},
-                            {"window", 0}, {"validate_every", run.validate_every}, {"validate_episodes", run.validate_episodes},
-                            {"validation_mean_reward", mean_reward}};
+/// (`selection`: selected_by and its figures, KeptPolicy::selection()). Written atomically.
+inline void write_best(const std::filesystem::path& path, int episode, const nlohmann::json& selection) {
+  nlohmann::json j = {{"format", "hudor-best"}, {"version", 1}, {"episode", episode}};
+  j.update(selection);
   write_file_atomically<ExperimentError>(path, j.dump(2) + "\n");
 }
 

@@ -7,7 +7,6 @@
 // atomically before appending again, so a run killed at any instant resumes, and its logs then equal
 // an uninterrupted run's.
 
-#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -239,11 +238,51 @@ struct ValidationEpisode {
   double measure = 0;
 };
 
-/// The mean validation reward of the policy after one episode.
+/// The mean of one validation (the policy after `episode`): what selects the kept policy (the
+/// reward), what the reader sees beside it (successes, measure), and the plots' points.
 struct ValidationMean {
   int episode = 0;
   double mean_reward = 0;
+  double mean_measure = 0;
+  int successes = 0;
+  int episodes = 0;
 };
+
+/// The mean of the validation episodes of the policy after `episode` (none: zeros).
+[[nodiscard]] inline ValidationMean validation_mean(int episode, const std::vector<ValidationEpisode>& episodes) {
+  ValidationMean m;
+  m.episode = episode;
+  m.episodes = static_cast<int>(episodes.size());
+  for (const ValidationEpisode& v : episodes) {
+    m.mean_reward += v.reward;
+    m.mean_measure += v.measure;
+    m.successes += v.success ? 1 : 0;
+  }
+  if (m.episodes > 0) {
+    m.mean_reward /= m.episodes;
+    m.mean_measure /= m.episodes;
+  }
+  return m;
+}
+
+/// The validations of a validation.csv's rows, grouped by the policy's episode in file order;
+/// a row whose number does not parse is refused naming the file, the line and the column.
+[[nodiscard]] inline std::vector<std::pair<int, std::vector<ValidationEpisode>>> read_validations(const std::filesystem::path& path,
+                                                                                                   const LogRows& rows) {
+  std::vector<std::pair<int, std::vector<ValidationEpisode>>> out;
+  for (std::size_t r = 0; r < rows.rows.size(); ++r) {
+    const int episode = static_cast<int>(log_number(path, rows, r, 0, "episode"));
+    if (out.empty() || out.back().first != episode) out.emplace_back(episode, std::vector<ValidationEpisode>{});
+    ValidationEpisode v;
+    v.start = static_cast<int>(log_number(path, rows, r, 1, "start"));
+    v.seed = static_cast<std::uint64_t>(log_number(path, rows, r, 2, "seed"));
+    v.reward = log_number(path, rows, r, 3, "reward");
+    v.success = log_number(path, rows, r, 4, "success") != 0;
+    v.measure = log_number(path, rows, r, 5, "measure");
+    out.back().second.push_back(v);
+  }
+  return out;
+}
 
 /// validation.csv: the validation episodes of a run, one row each, the policy's episode first.
 class ValidationLog {
@@ -253,17 +292,13 @@ class ValidationLog {
   ValidationLog(const std::filesystem::path& path, int episodes_done, bool resume, int episodes_per_validation)
       : log_(path, k_validation_log_header, episodes_done, resume, {1, false, ""}) {
     const LogRows& rows = log_.kept();
-    for (std::size_t r = 0; r < rows.rows.size();) {
-      const long episode = *internal::parse_integer(rows.rows[r].front());
-      std::size_t end = r;
-      double sum = 0;
-      for (; end < rows.rows.size() && *internal::parse_integer(rows.rows[end].front()) == episode; ++end)
-        sum += log_number(path, rows, end, 3, "reward");
-      if (static_cast<int>(end - r) != episodes_per_validation)
-        throw ExperimentError(path.string() + ": line " + std::to_string(rows.lines[r]) + ": the validation after episode " + std::to_string(episode) +
-                              " has " + std::to_string(end - r) + " rows, the run validates on " + std::to_string(episodes_per_validation) + " starts");
-      kept_.push_back({static_cast<int>(episode), sum / static_cast<double>(end - r)});
-      r = end;
+    std::size_t first_row = 0;
+    for (const auto& [episode, episodes] : read_validations(path, rows)) {
+      if (static_cast<int>(episodes.size()) != episodes_per_validation)
+        throw ExperimentError(path.string() + ": line " + std::to_string(rows.lines[first_row]) + ": the validation after episode " + std::to_string(episode) +
+                              " has " + std::to_string(episodes.size()) + " rows, the run validates on " + std::to_string(episodes_per_validation) + " starts");
+      kept_.push_back(validation_mean(episode, episodes));
+      first_row += episodes.size();
     }
   }
 
@@ -312,18 +347,12 @@ inline void write_training_plots(const std::filesystem::path& run_dir, const std
   if (std::filesystem::exists(validation_file, ec)) {  // the mean of each validation, at its policy's episode
     const LogRows validation = read_log(validation_file, k_validation_log_header, 1);
     pipeline::PlotSeries v_reward{"validation mean (policy's mean action)", {}, "linespoints"}, v_measure = v_reward;
-    std::map<long, std::array<double, 3>> sums;  // reward, measure, count
-    for (std::size_t r = 0; r < validation.rows.size(); ++r) {
-      auto& s = sums[*internal::parse_integer(validation.rows[r][0])];
-      s[0] += log_number(validation_file, validation, r, 3, "reward");
-      s[1] += log_number(validation_file, validation, r, 5, "measure");
-      s[2] += 1;
+    for (const auto& [episode, episodes] : read_validations(validation_file, validation)) {
+      const ValidationMean m = validation_mean(episode, episodes);
+      v_reward.points.emplace_back(static_cast<double>(episode), m.mean_reward);
+      v_measure.points.emplace_back(static_cast<double>(episode), m.mean_measure);
     }
-    for (const auto& [episode, s] : sums) {
-      v_reward.points.emplace_back(static_cast<double>(episode), s[0] / s[2]);
-      v_measure.points.emplace_back(static_cast<double>(episode), s[1] / s[2]);
-    }
-    if (!sums.empty()) {
+    if (!v_reward.points.empty()) {
       rewards.push_back(v_reward);
       measures.push_back(v_measure);
     }

@@ -127,6 +127,52 @@ template <RobotModel Robot>
   return out;
 }
 
+/// Which policy of a run is kept (best_checkpoint.bin, best.json): the one at the end of the best
+/// window of learning episodes by training reward, or, in a validated run, the one whose validation
+/// scored the highest mean reward (pipeline/checkpoint_selection.hpp). Restored from the kept logs
+/// of a resumed run.
+class KeptPolicy {
+ public:
+  KeptPolicy(const RunConfig& config, const std::vector<double>& kept_rewards, const std::vector<ValidationMean>& kept_validations)
+      : window_(config.explore_episodes, k_selection_window), config_(config) {
+    for (std::size_t k = 0; k < kept_rewards.size(); ++k) window_.add(static_cast<int>(k) + 1, kept_rewards[k]);
+    if (config.validate_every > 0) {
+      validation_.emplace(config.explore_episodes, config.validate_every);
+      for (const ValidationMean& m : kept_validations) validation_->add(m.episode, m.mean_reward);
+    }
+  }
+
+  /// After learning episode `episode`: true when its policy is the one to keep now.
+  bool after_episode(int episode, double reward) { return window_.add(episode, reward) && !validation_; }
+  /// Whether the policy after `episode` is validated.
+  [[nodiscard]] bool validation_due(int episode) const { return validation_ && validation_->due(episode); }
+  /// The validations due after `episode` up to `last` (for the ETA).
+  [[nodiscard]] int validations_between(int episode, int last) const {
+    int n = 0;
+    for (int e = episode + 1; e <= last; ++e) n += validation_due(e) ? 1 : 0;
+    return n;
+  }
+  /// After a validation: true when its policy is the one to keep now.
+  bool after_validation(const ValidationMean& m) { return validation_->add(m.episode, m.mean_reward); }
+  /// The kept policy's episode (0: none chosen yet; the run's last policy is kept at its end).
+  [[nodiscard]] int best_episode() const { return validation_ ? validation_->best_episode() : window_.best_episode(); }
+  /// best.json's account of the choice.
+  [[nodiscard]] nlohmann::json selection() const {
+    if (best_episode() == 0) return {{"selected_by", "last (no full window of learning episodes)"}, {"window", 0}, {"window_mean_reward", 0.0}};
+    if (validation_)
+      return {{"selected_by", "the highest mean reward of the policy's mean action on the validation starts"}, {"window", 0},
+              {"validate_every", config_.validate_every}, {"validate_episodes", config_.validate_episodes},
+              {"validation_mean_reward", validation_->best_mean()}};
+    return {{"selected_by", "the highest mean training reward over a window of learning episodes"}, {"window", window_.window()},
+            {"window_mean_reward", window_.best_mean()}};
+  }
+
+ private:
+  pipeline::RewardWindowSelector window_;
+  std::optional<pipeline::ValidationSelector> validation_;
+  RunConfig config_;
+};
+
 /// How a training run ended.
 struct TrainingOutcome {
   int episodes_done = 0;
@@ -147,26 +193,25 @@ TrainingOutcome train(TaskSession<Robot>& session, const TrainingRequest& reques
   if (has_checkpoint) trainer.load_checkpoint(out / RunFiles::checkpoint);
   const int done = trainer.episodes_done();
   TrainingLog log(out / RunFiles::log, done, request.resume);
-  pl::RewardWindowSelector selector(config.explore_episodes, k_selection_window);
-  for (std::size_t k = 0; k < log.kept_rewards().size(); ++k) selector.add(static_cast<int>(k) + 1, log.kept_rewards()[k]);
   const bool validated = config.validate_every > 0;
-  std::optional<pl::ValidationSelector> validation;
   std::optional<ValidationLog> validation_log;
-  if (validated) {
-    validation.emplace(config.explore_episodes, config.validate_every);
-    validation_log.emplace(out / RunFiles::validation, done, request.resume, config.validate_episodes);
-    for (const ValidationMean& m : validation_log->kept_means()) validation->add(m.episode, m.mean_reward);
-  }
+  if (validated) validation_log.emplace(out / RunFiles::validation, done, request.resume, config.validate_episodes);
+  KeptPolicy kept(config, log.kept_rewards(), validated ? validation_log->kept_means() : std::vector<ValidationMean>{});
   TrajectoryLog trajectories(out / RunFiles::trajectories, done, request.resume, session.human_centroids_px());
   const std::string name = config.task + "/" + pl::reward_name(config.reward);
   const std::string unit = session.description().success_unit;
   progress << "hudor-train [" << name << "]: " << session.steps() << " steps an episode, " << session.human_reference().tracks.num_points()
-           << " tracked points, episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), -> "
-           << out.string() << "\n";
+           << " tracked points, ";
+  if (done < request.episodes)
+    progress << "episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), -> " << out.string() << "\n";
+  else
+    progress << "the run in " << out.string() << " already holds " << done << " episodes (--episodes " << request.episodes << "): nothing to train\n";
 
   TrainingOutcome outcome;
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  double validation_s = 0;      // wall time in validation episodes since the start
+  int validation_episodes = 0;  // and their number
   for (int episode = done + 1; episode <= request.episodes && !stop_requested(); ++episode) {
     const auto t0 = Clock::now();
     const auto objects = config.fixed_start ? session.demo_objects() : session.sample_objects(training_start_seed(config.seed, episode));
@@ -189,43 +234,45 @@ TrainingOutcome train(TaskSession<Robot>& session, const TrainingRequest& reques
         });
     }
     // The kept policy before the checkpoint: a kill in between replays this episode.
-    if (!validated && selector.add(episode, s.reward)) {
+    if (kept.after_episode(episode, s.reward)) {
       trainer.save_checkpoint(out / RunFiles::best_checkpoint);
-      write_best(out / RunFiles::best, selector.best_episode(), selector.best_mean(), selector.window());
+      write_best(out / RunFiles::best, kept.best_episode(), kept.selection());
     }
-    if (validated && validation->due(episode)) {
+    if (kept.validation_due(episode)) {
+      const auto v0 = Clock::now();
       const std::vector<ValidationEpisode> episodes = validate(session, trainer, config, episode);
-      double mean = 0;
-      int successes = 0;
-      for (const ValidationEpisode& v : episodes) {
-        mean += v.reward / static_cast<double>(episodes.size());
-        successes += v.success;
-      }
+      validation_s += pl::seconds_since(v0);
+      validation_episodes += static_cast<int>(episodes.size());
+      const ValidationMean m = validation_mean(episode, episodes);
       validation_log->append(episode, episodes);
-      const bool best = validation->add(episode, mean);
+      const bool best = kept.after_validation(m);
       if (best) {
         trainer.save_checkpoint(out / RunFiles::best_checkpoint);
-        write_best_validated(out / RunFiles::best, episode, mean, config);
+        write_best(out / RunFiles::best, kept.best_episode(), kept.selection());
       }
       progress << "hudor-train [" << name << "] validation after episode " << episode << ": mean reward " << std::fixed << std::setprecision(3)
-               << mean << (best ? " (the best so far: kept)" : "") << ", " << successes << "/" << episodes.size() << " succeeded"
+               << m.mean_reward << (best ? " (the best so far: kept)" : "") << ", " << m.successes << "/" << m.episodes << " succeeded"
                << std::defaultfloat << "\n";
     }
     trainer.save_checkpoint(out / RunFiles::checkpoint);  // the safe point: logs and checkpoint agree
-    const double per_episode = pl::seconds_since(start) / (episode - done);
+    // The ETA: the training episodes left at this run's pace, and the validation episodes left at theirs.
+    const double per_episode = (pl::seconds_since(start) - validation_s) / (episode - done);
+    const double per_validation_episode = validation_episodes > 0 ? validation_s / validation_episodes : per_episode;
+    const double remaining_s = per_episode * (request.episodes - episode) +
+                               per_validation_episode * config.validate_episodes * kept.validations_between(episode, request.episodes);
     if (!request.quiet || episode == request.episodes)
       progress << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
                << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "
                << std::setprecision(2) << s.episode_s << " s/episode (physics " << s.times.physics_s << ", render " << s.times.render_s
                << ", tracking " << s.times.tracking_s << ", reward " << s.reward_s << ", learning " << s.learning_s << ")  ETA "
-               << pl::format_duration(per_episode * (request.episodes - episode)) << std::defaultfloat << "\n";
+               << pl::format_duration(remaining_s) << std::defaultfloat << "\n";
   }
   outcome.episodes_done = trainer.episodes_done();
   outcome.stopped_by_signal = outcome.episodes_done < request.episodes ? stop_signal() : 0;
   if (outcome.stopped_by_signal == 0) {
-    if ((validated ? validation->best_episode() : selector.best_episode()) == 0) {  // nothing selected: the last policy is the one kept
+    if (kept.best_episode() == 0) {  // nothing selected: the last policy is the one kept
       trainer.save_checkpoint(out / RunFiles::best_checkpoint);
-      write_best(out / RunFiles::best, trainer.episodes_done(), 0.0, 0);
+      write_best(out / RunFiles::best, trainer.episodes_done(), kept.selection());
     }
     write_training_plots(out, name, unit, simulated_human_measure(config.demo_dir));
   }
