@@ -26,7 +26,7 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-reward --human H.npy --robot R.npy [--rotation] [--last K] [--align truncate|resample] "
-    "[--image-size W,H] [--min-visible N] [--unknown refuse|hold] [--json]";
+    "[--image-size W,H] [--min-visible N] [--visible-only] [--unknown refuse|hold] [--json]";
 
 // The shortest text that reads back as the same double (the values are finite: object_rewards checks).
 std::string number(double x) {
@@ -37,7 +37,7 @@ std::string number(double x) {
 }
 
 int run(int argc, char** argv) {
-  const ex::Arguments args(argc, argv, {"--human", "--robot", "--last", "--align", "--image-size", "--min-visible", "--unknown"}, {"--rotation", "--json"});
+  const ex::Arguments args(argc, argv, {"--human", "--robot", "--last", "--align", "--image-size", "--min-visible", "--unknown"}, {"--rotation", "--visible-only", "--json"});
   const std::string human_file = args.required("--human"), robot_file = args.required("--robot");
   hudor::reward::RewardOptions reward;
   hudor::reward::MotionOptions motion;
@@ -45,7 +45,9 @@ int run(int argc, char** argv) {
   reward.last_frames = args.integer("--last", 0, 1, ex::SizeBounds::frames);
   reward.alignment = args.choice("--align", "truncate", {"truncate", "resample"}) == "truncate" ? hudor::reward::Alignment::truncate
                                                                                                : hudor::reward::Alignment::resample;
-  motion.min_visible_points = args.integer("--min-visible", motion.min_visible_points, 1, ex::SizeBounds::grid * ex::SizeBounds::grid);
+  motion.points.min_visible_points = args.integer("--min-visible", motion.points.min_visible_points, 1, ex::SizeBounds::grid * ex::SizeBounds::grid);
+  // Every point at its tracked position, as hudor-train's rewards score it; or the visible ones only.
+  motion.points.use_occluded_estimates = !args.has("--visible-only");
   if (const auto size = args.get("--image-size")) {
     const auto comma = size->find(',');
     if (comma == std::string::npos) throw ex::ArgumentError("--image-size '" + *size + "' is not W,H");
@@ -71,7 +73,7 @@ int run(int argc, char** argv) {
   for (const auto& [file, tracks] : {std::pair{&human_file, &human}, std::pair{&robot_file, &robot}}) {
     for (const auto& u : hudor::reward::unknown_frames(*tracks, motion, *file)) {
       std::cerr << "hudor-reward: " << *file << ": field 'visible': frame " << u.frame << " has " << u.visible_points
-                << " points visible in it and in the first frame, fewer than " << motion.min_visible_points
+                << " points visible in it and in the first frame, fewer than " << motion.points.min_visible_points
                 << ": the object's position is unknown" << (hold_unknown ? ", scored at the last known frame's motion" : "") << '\n';
       ++unknown;
     }

@@ -45,7 +45,7 @@ TEST_CASE("EpisodeRewarder scores HuDOR and Point-OT episodes without allocating
     for (const bool occluded : {true, false}) {
       INFO("use_occluded_estimates " << occluded);
       pl::RewardSettings settings;
-      settings.use_occluded_estimates = occluded;
+      settings.points.use_occluded_estimates = occluded;
       const pl::EpisodeRewarder rewarder(kind, human, settings);
       const std::string what = "episode";
       Eigen::VectorXd first, again;

@@ -141,7 +141,7 @@ TEST_CASE("too few visible points is a status or a RewardError, never NaN") {
   auto tracks = rigid_tracks(random_object(5, 9), 4, [](int) { return 0.0; }, shift_of);
   for (int n = 0; n < 4; ++n) tracks.visible(2, n) = false;
   MotionOptions options;
-  options.min_visible_points = 2;
+  options.points = {.min_visible_points = 2, .use_occluded_estimates = false};
   hudor::reward::ObjectMotiond motion(3, 4);
   const auto result = object_motion(tracks, options, motion);
   CHECK(result.status == MotionStatus::too_few_visible_points);
@@ -149,11 +149,11 @@ TEST_CASE("too few visible points is a status or a RewardError, never NaN") {
   CHECK(result.visible_points == 1);
   CHECK_THROWS_WITH(object_motion(tracks, options, "robot"),
                     Catch::Contains("robot") && Catch::Contains("'visible'") && Catch::Contains("frame 2 has 1"));
-  options.min_visible_points = 1;
+  options.points.min_visible_points = 1;
   CHECK(object_motion(tracks, options).allFinite());
 }
 
-TEST_CASE("use_occluded_estimates scores every point at its tracked position: the same motion as all points visible") {
+TEST_CASE("use_occluded_estimates (the default) scores every point at its tracked position: the same motion as all points visible") {
   // Occluded points carried with the object (as the rigid tracker does): with the option, the
   // motion is the one of the fully visible tracks; without it, of the visible points only.
   const auto object = random_object(40, 12);
@@ -163,19 +163,20 @@ TEST_CASE("use_occluded_estimates scores every point at its tracked position: th
     occluded.visible(0, n) = n % 7 != 0;      // some hidden in frame 0
     for (int t = 3; t < 6; ++t) occluded.visible(t, n) = n < 10;  // most hidden later
   }
-  MotionOptions options;
-  options.use_occluded_estimates = true;
+  CHECK(MotionOptions{}.points.use_occluded_estimates);
   const auto expected = object_motion(all);
-  const auto got = object_motion(occluded, options);
+  const auto got = object_motion(occluded);
   CHECK((got - expected).cwiseAbs().maxCoeff() < 1e-9);
   // Without the option the frames differ (other point sets), and the hidden points would fail a
   // frame with a higher minimum; with it no frame ever lacks points.
-  CHECK((object_motion(occluded) - expected).cwiseAbs().maxCoeff() > 1e-6);
+  MotionOptions visible_only;
+  visible_only.points.use_occluded_estimates = false;
+  CHECK((object_motion(occluded, visible_only) - expected).cwiseAbs().maxCoeff() > 1e-6);
   for (int n = 0; n < 40; ++n) occluded.visible(4, n) = false;
   MotionOptions strict;
-  strict.min_visible_points = 5;
+  strict.points = {.min_visible_points = 5, .use_occluded_estimates = false};
   CHECK_THROWS_AS(object_motion(occluded, strict), RewardError);
-  strict.use_occluded_estimates = true;
+  strict.points.use_occluded_estimates = true;
   CHECK((object_motion(occluded, strict) - expected).cwiseAbs().maxCoeff() < 1e-9);
 }
 
@@ -192,7 +193,7 @@ TEST_CASE("frame_motion against a prepared first frame equals object_motion of t
   }
   for (const bool every : {false, true}) {
     MotionOptions options;
-    options.use_occluded_estimates = every;
+    options.points.use_occluded_estimates = every;
     const auto expected = object_motion(from3, options);
     hudor::reward::MotionWorkspace<double> workspace(30);
     hudor::reward::set_first_frame(tracks, 3, options, workspace);
@@ -310,7 +311,7 @@ TEST_CASE("bad reward inputs are refused naming the field") {
   nan.point(1, 1).y() = std::nan("");
   CHECK_THROWS_WITH(object_motion(nan), Catch::Contains("'positions'"));
   MotionOptions zero_min;
-  zero_min.min_visible_points = 0;
+  zero_min.points.min_visible_points = 0;
   CHECK_THROWS_WITH(object_motion(PointTracksd(2, 3), zero_min), Catch::Contains("'min_visible_points'"));
   const Eigen::MatrixXd two_rows = Eigen::MatrixXd::Zero(2, 4);
   const Eigen::Matrix3Xd motion = Eigen::Matrix3Xd::Zero(3, 4);
@@ -347,15 +348,15 @@ TEST_CASE("frames without enough visible points are the unknown frames, each nam
     tracks.visible(3, n) = false;
     tracks.visible(4, n) = n < 2;
   }
-  const auto unknown = hudor::reward::unknown_frames(tracks);
+  MotionOptions visible_only;
+  visible_only.points.use_occluded_estimates = false;
+  const auto unknown = hudor::reward::unknown_frames(tracks, visible_only);
   REQUIRE(unknown.size() == 2);
   CHECK(unknown[0].frame == 3);
   CHECK(unknown[0].visible_points == 0);
   CHECK(unknown[1].frame == 4);
   CHECK(unknown[1].visible_points == 2);
-  MotionOptions estimates;
-  estimates.use_occluded_estimates = true;
-  CHECK(hudor::reward::unknown_frames(tracks, estimates).empty());
+  CHECK(hudor::reward::unknown_frames(tracks).empty());  // the default scores them at their estimates
 }
 
 TEST_CASE("an unknown frame held at the last known motion, the known frames as object_motion gives them") {

@@ -57,10 +57,11 @@ TEST_CASE("Point-OT of a point set against itself costs almost nothing, a shifte
   for (int t = 1; t < 4; ++t) CHECK(shifted(t) == Approx(-0.01 * t * t).epsilon(0.15));
 }
 
-TEST_CASE("Point-OT ignores hidden points") {
+TEST_CASE("Point-OT without use_occluded_estimates ignores hidden points") {
   auto human = square_tracks(3, 30, [](int) { return Eigen::Vector2d(0, 0); });
   auto robot = square_tracks(3, 30, [](int t) { return Eigen::Vector2d(3.0 * t, 1.0); });
   hudor::reward::PointOtOptions options;
+  options.points.use_occluded_estimates = false;
   const Eigen::VectorXd clean = hudor::reward::point_ot_rewards(human, robot, options);
   // Stale far-away positions of hidden points must not count: the same as dropping those points.
   PointTracksd robot_fewer(3, 29);
@@ -75,14 +76,14 @@ TEST_CASE("Point-OT ignores hidden points") {
                     Catch::Contains("'visible'") && Catch::Contains("frame 2 has 2"));
 }
 
-TEST_CASE("Point-OT with use_occluded_estimates scores hidden points at their positions, as if visible") {
+TEST_CASE("Point-OT with use_occluded_estimates (the default) scores hidden points at their positions, as if visible") {
   auto human = square_tracks(3, 30, [](int) { return Eigen::Vector2d(0, 0); });
   auto robot = square_tracks(3, 30, [](int t) { return Eigen::Vector2d(3.0 * t, 1.0); });
   hudor::reward::PointOtOptions options;
+  CHECK(options.points.use_occluded_estimates);
   const Eigen::VectorXd visible = hudor::reward::point_ot_rewards(human, robot, options);
   for (int n = 0; n < 30; ++n) robot.visible(2, n) = n < 2;  // too few to score without the option
   human.visible(1, 5) = false;
-  options.use_occluded_estimates = true;
   const Eigen::VectorXd estimates = hudor::reward::point_ot_rewards(human, robot, options);
   CHECK((estimates - visible).cwiseAbs().maxCoeff() < 1e-12);
 }

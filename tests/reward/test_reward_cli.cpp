@@ -111,16 +111,16 @@ TEST_CASE("hudor-reward --last, --align resample and --rotation reach the reward
              library_rewards(human, robot, options));
 }
 
-TEST_CASE("hudor-reward uses the visibility file beside the tracks") {
+TEST_CASE("hudor-reward scores hidden points at their estimates, as training does; --visible-only uses the visibility file beside the tracks") {
   const auto human = moving(5, 4.0);
   auto robot = moving(5, 4.0);
   robot.point(3, 7) << 9000.0, 9000.0;  // a stale estimate of a hidden point
-  const auto without = run("--human " + write("h.npy", human) + " --robot " + write("r.npy", robot) + " --json");
-  REQUIRE(without.status == 0);
-  CHECK(nlohmann::json::parse(without.output)["rewards"][3].get<double>() < -100.0);
   robot.visible(3, 7) = false;
-  check_json(run("--human " + write("h.npy", human) + " --robot " + write("r.npy", robot) + " --json"),
-             Eigen::VectorXd::Zero(5));
+  const std::string h = write("h.npy", human), r = write("r.npy", robot);
+  const auto estimates = run("--human " + h + " --robot " + r + " --json");
+  REQUIRE(estimates.status == 0);
+  CHECK(nlohmann::json::parse(estimates.output)["rewards"][3].get<double>() < -100.0);
+  check_json(run("--human " + h + " --robot " + r + " --visible-only --json"), Eigen::VectorXd::Zero(5));
 }
 
 TEST_CASE("hudor-reward refuses bad arguments with exit 2 and one line") {
@@ -161,7 +161,7 @@ TEST_CASE("hudor-reward refuses unusable inputs with exit 1, naming the file and
 TEST_CASE("hudor-reward reports frames with too few visible points instead of printing NaN") {
   auto robot = moving(4, 1.0);
   for (int n = 0; n < 40; ++n) robot.visible(2, n) = n < 2;
-  const auto r = run("--human " + write("h.npy", moving(4, 1.0)) + " --robot " + write("r.npy", robot));
+  const auto r = run("--human " + write("h.npy", moving(4, 1.0)) + " --robot " + write("r.npy", robot) + " --visible-only");
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Catch::Contains("r.npy: field 'visible': frame 2 has 2"));
   CHECK(r.output.find("nan") == std::string::npos);
@@ -171,19 +171,21 @@ TEST_CASE("hudor-reward names every unknown frame, and --unknown hold scores eac
   auto robot = moving(6, 1.0);
   for (int n = 0; n < 40; ++n) robot.visible(2, n) = robot.visible(4, n) = false;
   const std::string human = write("h.npy", moving(6, 1.5)), robot_file = write("r.npy", robot);
-  const auto refused = run("--human " + human + " --robot " + robot_file);
+  const auto refused = run("--human " + human + " --robot " + robot_file + " --visible-only");
   CHECK(refused.status == 1);
   CHECK_THAT(refused.output, Catch::Contains("frame 2 has 0") && Catch::Contains("frame 4 has 0") && Catch::Contains("--unknown hold"));
-  const auto held = run("--human " + human + " --robot " + robot_file + " --unknown hold --json");
+  const auto held = run("--human " + human + " --robot " + robot_file + " --visible-only --unknown hold --json");
   REQUIRE(held.status == 0);
   const auto json = nlohmann::json::parse(held.output.substr(held.output.find('{')));
+  hudor::reward::MotionOptions visible_only;
+  visible_only.points.use_occluded_estimates = false;
   const auto library = hudor::reward::object_rewards(hudor::reward::object_motion(moving(6, 1.5)),
-                                                     hudor::reward::object_motion_holding_unknown(robot));
+                                                     hudor::reward::object_motion_holding_unknown(robot, visible_only));
   REQUIRE(json["rewards"].size() == 6);
   for (int t = 0; t < 6; ++t) CHECK(json["rewards"][static_cast<std::size_t>(t)].get<double>() == Approx(library(t)).margin(1e-12));
   // Held: frame 2 scores frame 1's motion against the human's frame 2.
   CHECK(library(2) != library(1));
-  CHECK(run("--human " + human + " --robot " + robot_file + " --unknown guess").status == 2);
+  CHECK(run("--human " + human + " --robot " + robot_file + " --visible-only --unknown guess").status == 2);
 }
 
 TEST_CASE("hudor-reward refuses a folder given as a tracks file with one line naming it, never an abort") {

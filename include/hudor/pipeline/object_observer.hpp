@@ -28,10 +28,8 @@ struct ObjectObserverOptions {
   tracking::HsvRange mask_hsv;  ///< the colour-mask prompt of the first frame
   int grid_size = 50;           ///< query grid (grid_query_points): the reference uses 50 to 100
   int min_mask_pixels = 50;     ///< a smaller first-frame mask means the object was not found
-  int min_visible_points = 3;   ///< fewest points for a motion (reward::MotionOptions)
-  /// The observation's motion scores occluded points at the tracker's estimates, as the rewards
-  /// do (RewardSettings::use_occluded_estimates, reward::MotionOptions::use_occluded_estimates).
-  bool use_occluded_estimates = true;
+  /// The points of the observation's motion, the rewards' selection (RewardSettings::points).
+  reward::PointSelection points{};
 };
 
 /// The object mask of a first frame (BGR); throws PipelineError naming `what` when it holds fewer
@@ -88,9 +86,9 @@ class ObjectObserver {
     const cv::Mat mask = object_mask(first_bgr, options_, what);
     centroid_px_ = mask_centroid_px(mask);
     const Eigen::Matrix2Xf queries = tracking::grid_query_points(mask, options_.grid_size);
-    if (queries.cols() < options_.min_visible_points)
+    if (queries.cols() < options_.points.min_visible_points)
       throw PipelineError(what + ": " + std::to_string(queries.cols()) + " query points on the object, fewer than " +
-                          std::to_string(options_.min_visible_points) + " (raise field 'grid_size')");
+                          std::to_string(options_.points.min_visible_points) + " (raise field 'grid_size')");
     tracker_.initialize(first_bgr, queries);
     width_ = first_bgr.cols;
     height_ = first_bgr.rows;
@@ -136,9 +134,8 @@ class ObjectObserver {
   [[nodiscard]] bool motion_ok() const { return motion_ok_; }
   [[nodiscard]] reward::MotionOptions motion_options() const {
     reward::MotionOptions m;
-    m.min_visible_points = options_.min_visible_points;
+    m.points = options_.points;
     m.normalisation = reward::ImageNormalisation{static_cast<double>(width_), static_cast<double>(height_), 2.0 * std::numbers::pi};
-    m.use_occluded_estimates = options_.use_occluded_estimates;
     return m;
   }
 

@@ -75,25 +75,19 @@ struct HumanReference {
 /// The task's reward settings (from its description file).
 struct RewardSettings {
   reward::RewardOptions object{};  ///< rotation, last_frames, alignment (scale stays 1: the scaler sets it)
-  int min_visible_points = 3;
+  reward::PointSelection points{};  ///< the points scored (occluded ones at the tracker's estimates by default)
   double target_total = -10.0;     ///< the reference's automatic scale
-  /// Score occluded points at the tracker's estimates (the rigid tracker carries them with the
-  /// object's fitted motion) instead of leaving them out. The reference does the same: it drops
-  /// CoTracker's visibility and uses every predicted track. Without it, a frame in which the hand
-  /// hides the object fails the episode's reward.
-  bool use_occluded_estimates = true;
   /// Weight the motion's axes by the rank of their spread in the human's motion (the reference's
   /// bread picking, reward::axis_importance_weights): replaces object.axis_weights.
   bool axis_importance = false;
 };
 
 /// The options of the object motion as the rewards compute it: normalised by the image size,
-/// occluded points at their estimates when settings.use_occluded_estimates.
+/// occluded points at their estimates when settings.points.use_occluded_estimates.
 [[nodiscard]] inline reward::MotionOptions scored_motion_options(int width_px, int height_px, const RewardSettings& settings) {
   reward::MotionOptions m;
-  m.min_visible_points = settings.min_visible_points;
+  m.points = settings.points;
   m.normalisation = reward::ImageNormalisation{static_cast<double>(width_px), static_cast<double>(height_px)};
-  m.use_occluded_estimates = settings.use_occluded_estimates;
   return m;
 }
 
@@ -125,8 +119,7 @@ class EpisodeRewarder {
       throw PipelineError(std::string("EpisodeRewarder: reward settings: ") + e.what());
     }
     point_ot_.normalisation = reward::ImageNormalisation{static_cast<double>(human_.width_px), static_cast<double>(human_.height_px)};
-    point_ot_.min_visible_points = settings_.min_visible_points;
-    point_ot_.use_occluded_estimates = settings_.use_occluded_estimates;
+    point_ot_.points = settings_.points;
     point_ot_.alignment = settings_.object.alignment;
     point_ot_.last_frames = settings_.object.last_frames;
     if (settings_.axis_importance) settings_.object.axis_weights = reward::axis_importance_weights(human_.motion, settings_.object.rotation);
@@ -158,7 +151,7 @@ class EpisodeRewarder {
     const auto fail = [&](const std::string& why) { throw PipelineError(what + ": " + reward_name(kind_) + " reward: " + why); };
     const auto lost = [&](const reward::MotionResult& result, const std::string& tracks) {
       fail(tracks + ": field 'visible': frame " + std::to_string(result.frame) + " has " + std::to_string(result.visible_points) +
-           " points to score, fewer than " + std::to_string(settings_.min_visible_points));
+           " points to score, fewer than " + std::to_string(settings_.points.min_visible_points));
     };
     if (kind_ != RewardKind::image_ot) {
       if (t_robot < 1 || robot.num_points() < 1)

@@ -40,17 +40,25 @@ struct ImageNormalisation {
   double rotation_divisor = 2.0 * std::numbers::pi;
 };
 
+/// Which tracked points a frame's motion is computed from. One definition, one default, for every
+/// user: the object motion, Point-OT, the pipeline's rewards (pipeline::RewardSettings) and the
+/// policy's observation (pipeline::ObjectObserverOptions).
+struct PointSelection {
+  /// Fewest points scored in both frame t and frame 1 for frame t to have a motion (at least 1).
+  int min_visible_points = 3;
+  /// Score every point at its tracked position, visible or not: the visibility flags are ignored.
+  /// On by default, as the reference does: it drops CoTracker's visibility and uses every
+  /// predicted track, and a tracker that carries occluded points with the object's fitted motion
+  /// (the rigid tracker) gives estimates worth scoring; without it a frame in which the hand hides
+  /// the object has no motion. Off: only points visible in frame t and frame 1 count.
+  bool use_occluded_estimates = true;
+};
+
 /// Options of object_motion.
 struct MotionOptions {
-  /// Fewest points visible in both frame t and frame 1 for frame t to have a motion (at least 1).
-  int min_visible_points = 3;
+  PointSelection points{};
   /// Off by default: translations in pixels, the rotation term in px^2.
   std::optional<ImageNormalisation> normalisation;
-  /// Score every point at its tracked position, visible or not: the visibility flags are ignored
-  /// (the reference code drops CoTracker's visibility and uses every predicted track; a tracker
-  /// that carries occluded points with the object's fitted motion, as the rigid tracker does,
-  /// gives estimates worth scoring). Off: only points visible in frame t and frame 1 count.
-  bool use_occluded_estimates = false;
 };
 
 /// Why object_motion stopped.
@@ -99,7 +107,7 @@ void set_first_frame(const tracking::PointTracks<Scalar>& tracks, int frame, con
   const int points = tracks.num_points();
   workspace.reserve(points);
   workspace.points = points;
-  workspace.every_point = options.use_occluded_estimates;
+  workspace.every_point = options.points.use_occluded_estimates;
   const Scalar* positions = tracks.positions.data() + 2 * static_cast<Eigen::Index>(frame) * points;
   const bool* visible = tracks.visible.data() + static_cast<Eigen::Index>(frame) * points;
   // An origin near the object keeps the cross products free of cancellation.
@@ -188,7 +196,7 @@ MotionResult frame_motion(const tracking::PointTracks<Scalar>& tracks, int frame
       if (first_visible[n] && !visible[n]) take_out(n);
   }
   const int visible_points = static_cast<int>(count);
-  if (visible_points < std::max(1, options.min_visible_points)) return {MotionStatus::too_few_visible_points, frame, visible_points};
+  if (visible_points < std::max(1, options.points.min_visible_points)) return {MotionStatus::too_few_visible_points, frame, visible_points};
   const Scalar sx = workspace.scale_x, sy = workspace.scale_y, srot = workspace.scale_rotation;
   const Scalar inv = Scalar(1) / count;
   // Centroids relative to the origin: c_t - o and c_0 - o.
@@ -235,8 +243,8 @@ namespace detail {
 // Throws RewardError naming `what` and the field for invalid options or tracks.
 template <class Scalar>
 void check_motion_inputs(const tracking::PointTracks<Scalar>& tracks, const MotionOptions& options, const std::string& what) {
-  if (options.min_visible_points < 1)
-    throw RewardError(what + ": field 'min_visible_points': " + std::to_string(options.min_visible_points) +
+  if (options.points.min_visible_points < 1)
+    throw RewardError(what + ": field 'min_visible_points': " + std::to_string(options.points.min_visible_points) +
                       ", expected at least 1");
   if (options.normalisation) {
     const auto& n = *options.normalisation;
@@ -269,7 +277,7 @@ template <class Scalar>
   if (!result.ok())
     throw RewardError(what + ": field 'visible': frame " + std::to_string(result.frame) + " has " +
                       std::to_string(result.visible_points) + " points visible in it and in the first frame, fewer than " +
-                      std::to_string(options.min_visible_points));
+                      std::to_string(options.points.min_visible_points));
   return motion;
 }
 
@@ -313,7 +321,7 @@ template <class Scalar>
     if (r.ok()) continue;
     if (t == 0)
       throw RewardError(what + ": field 'visible': frame 0 has " + std::to_string(r.visible_points) + " points visible, fewer than " +
-                        std::to_string(options.min_visible_points) + ": no known position to hold");
+                        std::to_string(options.points.min_visible_points) + ": no known position to hold");
     motion.col(t) = motion.col(t - 1);
   }
   return motion;

@@ -92,10 +92,8 @@ struct PointOtOptions {
   /// At most this many visible points per set, taken evenly through the point order (Sinkhorn is
   /// quadratic in the points).
   int max_points = 256;
-  /// Fewest visible points a frame of either set needs.
-  int min_visible_points = 3;
-  /// Every point at its tracked position, visible or not (see MotionOptions::use_occluded_estimates).
-  bool use_occluded_estimates = false;
+  /// The points a frame of either set is scored with (PointSelection: at least min_visible_points).
+  PointSelection points{};
   /// Frames of unequal episodes: truncate, or take the human frame nearest in normalised time.
   Alignment alignment = Alignment::truncate;
   /// 0: a reward on every frame; k > 0: only on the last k aligned frames, 0 before them (as
@@ -122,7 +120,7 @@ int gather_points(const tracking::PointTracks<Scalar>& tracks, int t, const Poin
                   std::vector<int>& indices, Eigen::Matrix<Scalar, Eigen::Dynamic, 2>& out) {
   indices.clear();
   for (int n = 0; n < tracks.num_points(); ++n)
-    if (options.use_occluded_estimates || tracks.visible(t, n)) indices.push_back(n);
+    if (options.points.use_occluded_estimates || tracks.visible(t, n)) indices.push_back(n);
   const int visible = static_cast<int>(indices.size());
   const int k = std::min(visible, std::max(1, options.max_points));
   if (out.rows() != k) out.resize(k, 2);
@@ -146,7 +144,7 @@ MotionResult point_ot_rewards(const tracking::PointTracks<Scalar>& human, const 
   auto& rewards_out = const_cast<Eigen::MatrixBase<DerivedOut>&>(rewards_out_);
   const int length = reward_length(human.num_frames(), robot.num_frames(), options.alignment);
   eigen_assert(rewards_out.size() == length);
-  const int min_visible = std::max(1, options.min_visible_points);
+  const int min_visible = std::max(1, options.points.min_visible_points);
   const int first = options.last_frames > 0 ? std::max(0, length - options.last_frames) : 0;
   for (int t = 0; t < first; ++t) rewards_out(t) = 0;
   for (int t = first; t < length; ++t) {
@@ -198,7 +196,7 @@ template <class Scalar>
   if (!result.ok())
     throw RewardError("point-OT: field 'visible': reward frame " + std::to_string(result.frame) + " has " +
                       std::to_string(result.visible_points) + " visible points in one of the sets, fewer than " +
-                      std::to_string(options.min_visible_points));
+                      std::to_string(options.points.min_visible_points));
   return rewards;
 }
 
