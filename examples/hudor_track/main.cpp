@@ -8,8 +8,6 @@
 // point visible is one where the object's position is unknown; --tracker redetect (the rigid
 // tracker, and the --hsv prompt searched again once it has lost the object) lists them.
 
-#include <charconv>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -18,19 +16,18 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core/utils/logger.hpp>
 
 #include <hudor/core/files.hpp>
 #include <hudor/experiment/app_main.hpp>
-#include <hudor/tracking/lucas_kanade.hpp>
 #include <hudor/tracking/mask.hpp>
 #include <hudor/tracking/overlay.hpp>
 #include <hudor/tracking/query_points.hpp>
-#include <hudor/tracking/redetecting_tracker.hpp>
-#include <hudor/tracking/rigid_tracker.hpp>
 #include <hudor/tracking/tracks_io.hpp>
 #include <hudor/tracking/video.hpp>
+#include <hudor/tracking/video_trackers.hpp>
 
 namespace {
 
@@ -56,8 +53,7 @@ struct Request {
   std::optional<hudor::tracking::HsvRange> hsv;
   std::optional<int> grid, points;
   double rate_hz = 0;
-  std::string tracker = "rigid";
-  hudor::tracking::MotionModel motion = hudor::tracking::MotionModel::similarity;
+  hudor::tracking::VideoTrackingOptions tracking;  ///< the tracker, its motion model and the --hsv prompt
 };
 
 Request parse(int argc, char** argv) {
@@ -78,23 +74,20 @@ Request parse(int argc, char** argv) {
   if (args.has("--rate")) a.rate_hz = args.positive_at_most("--rate", 0, ex::SizeBounds::rate_hz);
   if (const auto v = args.get("--overlay")) a.overlay = std::filesystem::path(*v);
   if (const auto v = args.get("--contact-sheet")) a.contact_sheet = std::filesystem::path(*v);
-  a.motion = args.choice("--motion", "similarity", {"similarity", "homography"}) == "similarity" ? hudor::tracking::MotionModel::similarity
-                                                                                                 : hudor::tracking::MotionModel::homography;
-  a.tracker = args.choice("--tracker", "rigid", {"rigid", "lk", "redetect"});
+  a.tracking.rigid.motion_model = args.choice("--motion", "similarity", {"similarity", "homography"}) == "similarity"
+                                     ? hudor::tracking::MotionModel::similarity
+                                     : hudor::tracking::MotionModel::homography;
+  a.tracking.tracker = hudor::tracking::video_tracker(args.choice("--tracker", "rigid", {"rigid", "lk", "redetect"}));
+  a.tracking.prompt = a.hsv;
   if (a.out.extension() != ".npy") throw ex::ArgumentError("--out '" + a.out.string() + "' must end in .npy");
   if (a.mask.has_value() == a.hsv.has_value()) throw ex::ArgumentError("give exactly one of --mask and --hsv");
   if (a.grid && a.points) throw ex::ArgumentError("give at most one of --grid and --points");
-  if (a.tracker == "redetect" && !a.hsv) throw ex::ArgumentError("--tracker redetect searches for the object with the --hsv prompt: give --hsv");
+  if (a.tracking.tracker == hudor::tracking::VideoTracker::redetect && !a.hsv) throw ex::ArgumentError("--tracker redetect searches for the object with the --hsv prompt: give --hsv");
   // Outputs are checked before the tracking, not after it.
   for (const auto& [flag, path] : {std::pair{"--out", std::optional(a.out)}, std::pair{"--overlay", a.overlay},
                                    std::pair{"--contact-sheet", a.contact_sheet}})
     if (path) hudor::check_writable_file<TrackingError>(*path, flag);
   return a;
-}
-
-// The output step: positions as float32 (T, N, 2), visibility as bool (T, N) beside them.
-void write_output(const std::filesystem::path& out, const hudor::tracking::PointTracksf& tracks) {
-  hudor::tracking::write_tracks(out, tracks, hudor::tracking::npy::DType::float32);
 }
 
 int run(int argc, char** argv) {
@@ -105,37 +98,16 @@ int run(int argc, char** argv) {
   const cv::Mat mask = a.mask ? read_mask_png(*a.mask, first.size()) : HsvSegmenter(*a.hsv).segment(first);
   const Eigen::Matrix2Xf queries = a.points ? sampled_query_points(mask, *a.points) : grid_query_points(mask, a.grid.value_or(100));
   const std::span<const cv::Mat> frames(video.frames);
-  PointTracksf tracks;
-  if (a.tracker == "lk") {
-    LucasKanadeTracker tracker;
-    tracks = track_frames(tracker, frames, queries);
-  } else {
-    RigidTrackerOptions options;
-    options.motion_model = a.motion;
-    if (a.tracker == "redetect") {
-      RedetectionOptions redetection;
-      redetection.prompt = *a.hsv;
-      RedetectingObjectTracker tracker(redetection, options);
-      tracks = track_frames(tracker, frames, queries);
-    } else {
-      RigidObjectTracker tracker(options);
-      tracks = track_frames(tracker, frames, queries);
-    }
-  }
-  write_output(a.out, tracks);
+  const PointTracksf tracks = track_video(frames, queries, a.tracking);
+  write_tracks(a.out, tracks, npy::DType::float32);  // float32 (T, N, 2), and the bool (T, N) visibility beside it
   const double rate_hz = a.rate_hz > 0 ? a.rate_hz : video.native_rate_hz;
   if (a.overlay) write_overlay_video(*a.overlay, frames, tracks, rate_hz);
   if (a.contact_sheet) write_image(*a.contact_sheet, contact_sheet(frames, tracks));
-  std::string unknown;
-  int unknown_count = 0;
-  for (int t = 0; t < tracks.num_frames(); ++t)
-    if (tracks.visible.row(t).count() == 0) {
-      unknown += ' ';
-      unknown += std::to_string(t);
-      ++unknown_count;
-    }
-  if (unknown_count > 0)
-    std::cout << "hudor-track: the object's position is unknown (no point visible) in " << unknown_count << " frames:" << unknown << "\n";
+  if (const std::vector<int> unknown = unknown_object_frames(tracks); !unknown.empty()) {
+    std::cout << "hudor-track: the object's position is unknown (no point visible) in " << unknown.size() << " frames:";
+    for (const int t : unknown) std::cout << ' ' << t;
+    std::cout << "\n";
+  }
   const auto visible_last = tracks.visible.row(tracks.num_frames() - 1).count();
   std::cout << "hudor-track: " << tracks.num_frames() << " frames at " << rate_hz << " Hz, " << tracks.num_points()
             << " points, " << visible_last << " visible in the last frame -> " << a.out.string() << ", "

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <hudor/tracking/redetecting_tracker.hpp>
+#include <hudor/tracking/video_trackers.hpp>
 
 #include "synthetic_scene.hpp"
 
@@ -137,6 +138,28 @@ TEST_CASE("re-detection: the rigid tracker alone leaves its estimates where it l
   // Once the card is gone it searches only near its last estimates: every point ends 20 px and
   // more from the card, which it never finds again.
   CHECK(errors_px(r.tracks, queries, k_frames - 1).front() > 20.0);
+}
+
+TEST_CASE("track_video runs the tracker it is named, and the unknown frames are the hidden ones", "[tracking][redetection]") {
+  const Eigen::Matrix2Xf queries = card_queries();
+  std::vector<cv::Mat> frames;
+  for (int t = 0; t < k_frames; ++t) frames.push_back(render(t));
+  VideoTrackingOptions options;
+  options.tracker = video_tracker("redetect");
+  CHECK_THROWS_WITH(track_video(frames, queries, options), Catch::Contains("colour prompt"));
+  options.prompt = k_orange;
+  const PointTracksf redetected = track_video(frames, queries, options);
+  const Run direct = run(redetecting(), queries);
+  CHECK(redetected.positions == direct.tracks.positions);
+  CHECK((redetected.visible == direct.tracks.visible).all());
+  std::vector<int> hidden_frames;
+  for (int t = k_hidden_from; t <= k_hidden_to; ++t) hidden_frames.push_back(t);
+  CHECK(unknown_object_frames(redetected) == hidden_frames);
+  options.tracker = video_tracker("rigid");
+  CHECK(track_video(frames, queries, options).positions == run(RigidObjectTracker{}, queries).tracks.positions);
+  options.tracker = video_tracker("lk");
+  CHECK(track_video(frames, queries, options).positions == run(LucasKanadeTracker{}, queries).tracks.positions);
+  CHECK_THROWS_WITH(video_tracker("cotracker"), Catch::Contains("'cotracker'") && Catch::Contains("rigid, lk, redetect"));
 }
 
 TEST_CASE("re-detection: options out of range are refused naming the field", "[tracking][redetection]") {
