@@ -175,6 +175,16 @@ TEST_CASE("a validation's mean is the one the run keeps, logs and plots: reward,
   std::ofstream(csv, std::ios::app) << "15,0,1000000,x,0,0\n";
   CHECK_THROWS_WITH(ex::read_validations(csv, ex::read_log(csv, ex::k_validation_log_header, 1)),
                     Catch::Contains(csv.string()) && Catch::Contains("line 6") && Catch::Contains("'reward'"));
+  // Episodes, starts and seeds are integers: a 64-bit seed reads back exactly (a double would round
+  // it), a fractional episode or a negative seed is refused naming the field.
+  const fs::path ints = fresh_dir("experiment_validation_integers") / "validation.csv";
+  const auto read_row = [&](const std::string& row) {
+    std::ofstream(ints) << ex::k_validation_log_header << "\n" << row << "\n";
+    return ex::read_validations(ints, ex::read_log(ints, ex::k_validation_log_header, 1));
+  };
+  CHECK(read_row("5,0,18446744073709551557,-1,1,2")[0].second[0].seed == 18446744073709551557ULL);
+  CHECK_THROWS_WITH(read_row("5.5,0,1000000,-1,1,2"), Catch::Contains("line 2") && Catch::Contains("'episode' = '5.5'"));
+  CHECK_THROWS_WITH(read_row("5,0,-3,-1,1,2"), Catch::Contains("'seed' = '-3'") && Catch::Contains("not an integer"));
 }
 
 TEST_CASE("run.json records the demonstration's hash and a resume must match every setting but the folder") {

@@ -2,6 +2,7 @@
 // frames, the three rewards behind EpisodeRewarder against the reward module, the automatic scale,
 // the training log's resume rules, trainer checkpoints and PNG plots.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -219,6 +220,12 @@ TEST_CASE("validation is due every k learning episodes and keeps the policy with
   for (int e = 1; e <= 20; ++e)
     if (selector.due(e)) due.push_back(e);
   CHECK(due == std::vector<int>{7, 11, 15, 19});
+  // The count of validations still due (the ETA's) is the count of due episodes in (episode, last].
+  for (int from = 0; from <= 21; ++from)
+    for (int last = 0; last <= 21; ++last) {
+      const auto counted = std::count_if(due.begin(), due.end(), [&](int e) { return e > from && e <= last; });
+      CHECK(selector.due_between(from, last) == counted);  // 21 is not due
+    }
   CHECK(selector.best_episode() == 0);
   CHECK(selector.add(7, -5.0));
   CHECK(selector.add(11, -2.0));

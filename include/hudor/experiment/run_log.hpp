@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -167,6 +168,20 @@ class EpisodeLog {
   return value;
 }
 
+/// Cell (row, column) of a log as an integer of type Int; throws ExperimentError naming the file,
+/// the line and the field when it is not one (a fraction, a sign a seed cannot have, out of range).
+template <class Int>
+[[nodiscard]] Int log_integer(const std::filesystem::path& file, const LogRows& log, std::size_t row, std::size_t column, const std::string& name) {
+  const std::string& text = log.rows[row][column];
+  Int value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size())
+    throw ExperimentError(file.string() + ": line " + std::to_string(log.lines[row]) + ": field '" + name + "' = '" + text +
+                          "' is not an integer in [" + std::to_string(std::numeric_limits<Int>::min()) + ", " +
+                          std::to_string(std::numeric_limits<Int>::max()) + "]");
+  return value;
+}
+
 inline constexpr const char* k_training_log_header =
     "episode,reward,raw_reward,success,measure,steps,ik_not_converged,refused,physics_s,render_s,tracking_s,ik_s,policy_s,"
     "reward_s,learning_s,episode_s,critic_loss,actor_loss,global_step";
@@ -271,13 +286,13 @@ struct ValidationMean {
                                                                                                    const LogRows& rows) {
   std::vector<std::pair<int, std::vector<ValidationEpisode>>> out;
   for (std::size_t r = 0; r < rows.rows.size(); ++r) {
-    const int episode = static_cast<int>(log_number(path, rows, r, 0, "episode"));
+    const int episode = log_integer<int>(path, rows, r, 0, "episode");
     if (out.empty() || out.back().first != episode) out.emplace_back(episode, std::vector<ValidationEpisode>{});
     ValidationEpisode v;
-    v.start = static_cast<int>(log_number(path, rows, r, 1, "start"));
-    v.seed = static_cast<std::uint64_t>(log_number(path, rows, r, 2, "seed"));
+    v.start = log_integer<int>(path, rows, r, 1, "start");
+    v.seed = log_integer<std::uint64_t>(path, rows, r, 2, "seed");
     v.reward = log_number(path, rows, r, 3, "reward");
-    v.success = log_number(path, rows, r, 4, "success") != 0;
+    v.success = log_integer<int>(path, rows, r, 4, "success") != 0;
     v.measure = log_number(path, rows, r, 5, "measure");
     out.back().second.push_back(v);
   }

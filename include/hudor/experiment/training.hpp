@@ -147,11 +147,7 @@ class KeptPolicy {
   /// Whether the policy after `episode` is validated.
   [[nodiscard]] bool validation_due(int episode) const { return validation_ && validation_->due(episode); }
   /// The validations due after `episode` up to `last` (for the ETA).
-  [[nodiscard]] int validations_between(int episode, int last) const {
-    int n = 0;
-    for (int e = episode + 1; e <= last; ++e) n += validation_due(e) ? 1 : 0;
-    return n;
-  }
+  [[nodiscard]] int validations_between(int episode, int last) const { return validation_ ? validation_->due_between(episode, last) : 0; }
   /// After a validation: true when its policy is the one to keep now.
   bool after_validation(const ValidationMean& m) { return validation_->add(m.episode, m.mean_reward); }
   /// The kept policy's episode (0: none chosen yet; the run's last policy is kept at its end).

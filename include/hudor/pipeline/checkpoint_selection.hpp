@@ -74,6 +74,11 @@ class ValidationSelector {
 
   /// Whether the policy after episode `episode` (1-based) is validated.
   [[nodiscard]] bool due(int episode) const { return episode > explore_episodes_ && (episode - explore_episodes_) % every_ == 0; }
+  /// How many validations are due after episode `episode` up to and including `last`.
+  [[nodiscard]] int due_between(int episode, int last) const {
+    const auto validated_by = [&](int e) { return e > explore_episodes_ ? (e - explore_episodes_) / every_ : 0; };
+    return last > episode ? validated_by(last) - validated_by(episode) : 0;
+  }
 
   /// Adds the mean validation reward of the policy after episode `episode` (a due one, in
   /// increasing order); true when it is the best so far (keep this policy now).
