@@ -174,4 +174,7 @@ TEST_CASE("mask-guided tracker options out of range are refused, naming the fiel
   o = blue_options();
   o.min_points = 1;
   CHECK_THROWS_WITH(MaskGuidedTracker<>(o), Catch::Contains("min_points"));
+  o = blue_options();
+  o.same_view_area_ratio = 0.9;  // a band that holds nothing, not even the first frame's mask
+  CHECK_THROWS_WITH(MaskGuidedTracker<>(o), Catch::Contains("same_view_area_ratio"));
 }

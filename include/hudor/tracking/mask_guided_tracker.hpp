@@ -59,6 +59,9 @@ struct MaskGuidedOptions {
   /// closed): points at the hand's edge are dragged along by the moving hand.
   int edge_margin_px = 5;
   double ransac_threshold_px = 2.0;
+  /// A mask whose pixel count is within this factor of another's (here 0.8-1.25 x) shows the same
+  /// view of the object: as large as the first frame's, the whole object is in view again.
+  double same_view_area_ratio = 1.25;
 };
 
 template <PointTracker Inner = RigidObjectTracker>
@@ -79,6 +82,7 @@ class MaskGuidedTracker {
     if (options_.restart_grid < 2) bad("restart_grid", options_.restart_grid);
     if (options_.edge_margin_px < 0) bad("edge_margin_px", options_.edge_margin_px);
     if (!(options_.ransac_threshold_px > 0)) bad("ransac_threshold_px", options_.ransac_threshold_px);
+    if (!(options_.same_view_area_ratio >= 1)) bad("same_view_area_ratio", options_.same_view_area_ratio);
     disc_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * options_.edge_margin_px + 1, 2 * options_.edge_margin_px + 1));
   }
 
@@ -162,7 +166,9 @@ class MaskGuidedTracker {
   static Eigen::Vector2f centroid(const cv::Mat& mask) { return mask_centroid(mask).centroid_px.value().cast<float>(); }
 
   // A mask of `pixels` pixels against one of `reference` pixels: the same view of the object.
-  static bool about_as_large(int pixels, int reference) { return pixels >= 0.8 * reference && pixels <= 1.25 * reference; }
+  [[nodiscard]] bool about_as_large(int pixels, int reference) const {
+    return pixels >= (1.0 / options_.same_view_area_ratio) * reference && pixels <= options_.same_view_area_ratio * reference;
+  }
 
   void remember_mask(int pixels) {
     mask_known_ = pixels >= options_.min_mask_pixels;
