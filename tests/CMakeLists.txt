@@ -18,6 +18,21 @@ function(hudor_add_test name)
   catch_discover_tests(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "HUDOR_SKIPPED" ${ARG_PROPERTIES})
 endfunction()
 
+# The tests in the MuJoCo scenes need MuJoCo, OpenCV (marker texture, colour masks, ArUco), OSMesa
+# (offscreen rendering), nlohmann-json and the generated JACO + Allegro model: HUDOR_SCENE_TESTS
+# says whether all are there, and hudor_scene_libs holds what such a test links.
+find_package(nlohmann_json 3 QUIET)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+endif()
+set(HUDOR_SCENE_TESTS OFF)
+if(TARGET hudor::mujoco AND TARGET hudor::vision AND OSMESA_FOUND AND nlohmann_json_FOUND
+   AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/robots/jaco_allegro.hpp)
+  set(HUDOR_SCENE_TESTS ON)
+  set(hudor_scene_libs hudor::mujoco hudor::vision PkgConfig::OSMESA nlohmann_json::nlohmann_json)
+endif()
+
 foreach(module stages core kinematics codegen robots retarget ik collision tracking reward policy env sim ros pipeline experiment fuzz apps install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
