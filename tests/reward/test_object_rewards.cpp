@@ -121,7 +121,7 @@ TEST_CASE("with rotation the reward includes the rotation term difference") {
   CHECK(object_rewards(human, robot, options).cwiseAbs().maxCoeff() < 1e-9);
 }
 
-TEST_CASE("hidden points do not move the centroid") {
+TEST_CASE("visible-only, hidden points do not move the centroid") {
   const auto object = random_object(10, 8);
   auto tracks = rigid_tracks(object, 4, [](int) { return 0.0; }, shift_of);
   // Point 3 is occluded in frame 2 and its stale position is far away; point 5 is hidden in frame 0.
@@ -129,7 +129,9 @@ TEST_CASE("hidden points do not move the centroid") {
   tracks.visible(2, 3) = false;
   tracks.point(0, 5) << -900.0, 900.0;
   tracks.visible(0, 5) = false;
-  const auto motion = object_motion(tracks);
+  MotionOptions visible_only;
+  visible_only.points.use_occluded_estimates = false;
+  const auto motion = object_motion(tracks, visible_only);
   for (int t = 0; t < 4; ++t) {
     CHECK(motion(0, t) == Approx(shift_of(t).x()).margin(1e-9));
     CHECK(motion(1, t) == Approx(shift_of(t).y()).margin(1e-9));
@@ -361,12 +363,14 @@ TEST_CASE("frames without enough visible points are the unknown frames, each nam
 
 TEST_CASE("an unknown frame held at the last known motion, the known frames as object_motion gives them") {
   auto tracks = rigid_tracks(random_object(40, 8), 8, [](int t) { return 0.03 * t; }, shift_of);
-  const auto all_known = object_motion(tracks);
+  MotionOptions visible_only;  // frames are unknown only when the visibility counts
+  visible_only.points.use_occluded_estimates = false;
+  const auto all_known = object_motion(tracks, visible_only);
   for (int n = 0; n < 40; ++n) tracks.visible(3, n) = tracks.visible(4, n) = false;
-  const auto held = hudor::reward::object_motion_holding_unknown(tracks);
+  const auto held = hudor::reward::object_motion_holding_unknown(tracks, visible_only);
   for (int t : {0, 1, 2, 5, 6, 7}) CHECK((held.col(t) - all_known.col(t)).cwiseAbs().maxCoeff() < 1e-9);
   CHECK(held.col(3) == all_known.col(2));
   CHECK(held.col(4) == all_known.col(2));
   for (int n = 0; n < 40; ++n) tracks.visible(0, n) = false;
-  CHECK_THROWS_WITH(hudor::reward::object_motion_holding_unknown(tracks, {}, "r.npy"), Catch::Contains("r.npy") && Catch::Contains("frame 0"));
+  CHECK_THROWS_WITH(hudor::reward::object_motion_holding_unknown(tracks, visible_only, "r.npy"), Catch::Contains("r.npy") && Catch::Contains("frame 0"));
 }

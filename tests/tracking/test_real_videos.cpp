@@ -144,15 +144,17 @@ TEST_CASE("object reward of the robot video against the human video is finite or
   HUDOR_REQUIRE_SHARED(k_human);
   HUDOR_REQUIRE_SHARED(k_robot);
   namespace reward = hudor::reward;
-  const reward::ObjectMotionf human = reward::object_motion(tracked(k_human).tracks);
+  reward::MotionOptions visible_only;  // the visibility counts (the default scores every point's estimate)
+  visible_only.points.use_occluded_estimates = false;
+  const reward::ObjectMotionf human = reward::object_motion(tracked(k_human).tracks, visible_only);
   CHECK(human.allFinite());
   const PointTracksf& robot = tracked(k_robot).tracks;
   // The whole rollout: refused, naming the visibility, because the card vanishes.
-  CHECK_THROWS_WITH(reward::object_motion(robot, {}, "robot"),
+  CHECK_THROWS_WITH(reward::object_motion(robot, visible_only, "robot"),
                     Catch::Contains("robot") && Catch::Contains("visible") && Catch::Contains("frame"));
   reward::RewardWorkspace<float> workspace(robot.num_frames());
   Eigen::VectorXf rewards(reward::reward_length(human.cols(), robot.num_frames(), reward::Alignment::truncate));
-  const reward::MotionResult result = reward::episode_rewards(human, robot, {}, {}, workspace, rewards);
+  const reward::MotionResult result = reward::episode_rewards(human, robot, visible_only, {}, workspace, rewards);
   REQUIRE_FALSE(result.ok());
   CHECK(result.status == reward::MotionStatus::too_few_visible_points);
   CHECK(result.frame >= 55);  // the card is lost when it flips
@@ -160,10 +162,14 @@ TEST_CASE("object reward of the robot video against the human video is finite or
   PointTracksf before(result.frame, robot.num_points());
   before.positions = robot.positions.leftCols(static_cast<Eigen::Index>(result.frame) * robot.num_points());
   before.visible = robot.visible.topRows(result.frame);
-  const Eigen::VectorXf partial = reward::object_rewards(human, reward::object_motion(before));
+  const Eigen::VectorXf partial = reward::object_rewards(human, reward::object_motion(before, visible_only));
   CHECK(partial.size() == result.frame);
   CHECK(partial.allFinite());
   CHECK((partial.array() <= 0).all());
+  // By default every point is scored at its estimate, as training scores: the whole rollout has a reward.
+  const Eigen::VectorXf whole = reward::object_rewards(reward::object_motion(tracked(k_human).tracks), reward::object_motion(robot));
+  CHECK(whole.allFinite());
+  CHECK((whole.array() <= 0).all());
 }
 
 namespace {
@@ -228,12 +234,14 @@ TEST_CASE("robot video with re-detection: the reward names each unknown frame, a
   HUDOR_REQUIRE_SHARED(k_robot);
   namespace reward = hudor::reward;
   const PointTracksf& robot = redetected_robot_tracks();
-  const std::vector<reward::UnknownFrame> unknown = reward::unknown_frames(robot);
+  reward::MotionOptions visible_only;  // the visibility counts (the default scores every point's estimate)
+  visible_only.points.use_occluded_estimates = false;
+  const std::vector<reward::UnknownFrame> unknown = reward::unknown_frames(robot, visible_only);
   REQUIRE_FALSE(unknown.empty());
   for (const auto& u : unknown) CHECK(robot.visible.row(u.frame).count() < 3);
-  CHECK_THROWS_WITH(reward::object_motion(robot, {}, "robot"), Catch::Contains("frame " + std::to_string(unknown.front().frame)));
-  const reward::ObjectMotionf human = reward::object_motion(tracked(k_human).tracks);
-  const reward::ObjectMotionf held = reward::object_motion_holding_unknown(robot, {}, "robot");
+  CHECK_THROWS_WITH(reward::object_motion(robot, visible_only, "robot"), Catch::Contains("frame " + std::to_string(unknown.front().frame)));
+  const reward::ObjectMotionf human = reward::object_motion(tracked(k_human).tracks, visible_only);
+  const reward::ObjectMotionf held = reward::object_motion_holding_unknown(robot, visible_only, "robot");
   const Eigen::VectorXf rewards = reward::object_rewards(human, held);
   CHECK(rewards.allFinite());
   CHECK((rewards.array() <= 0).all());
