@@ -77,7 +77,7 @@ Request parse(int argc, char** argv) {
   a.tracking.rigid.motion_model = args.choice("--motion", "similarity", {"similarity", "homography"}) == "similarity"
                                      ? hudor::tracking::MotionModel::similarity
                                      : hudor::tracking::MotionModel::homography;
-  a.tracking.tracker = hudor::tracking::video_tracker(args.choice("--tracker", "rigid", {"rigid", "lk", "redetect"}));
+  a.tracking.tracker = hudor::tracking::video_tracker(args.choice("--tracker", "rigid", hudor::tracking::video_tracker_names()));
   a.tracking.prompt = a.hsv;
   if (a.out.extension() != ".npy") throw ex::ArgumentError("--out '" + a.out.string() + "' must end in .npy");
   if (a.mask.has_value() == a.hsv.has_value()) throw ex::ArgumentError("give exactly one of --mask and --hsv");

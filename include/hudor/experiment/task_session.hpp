@@ -68,6 +68,7 @@ class TaskSession {
       throw ExperimentError((options.tasks_dir / (name + ".json")).string() + ": field 'object.mask_hsv': " + e.what());
     }
     observer_options_.grid_size = options.grid_size;
+    observer_options_.points = reward_settings().points;  // the observation's motion scores the rewards' points
     sim::MujocoEnvOptions env_options;
     env_options.scene.robot_urdf = options.robot_urdf;
     env_options.scene.work_dir = options.work_dir;

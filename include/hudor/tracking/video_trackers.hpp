@@ -4,6 +4,7 @@
 // colour prompt once it has lost the object. Each runs offline over the whole video here; the
 // learning loop runs its own tracker online, one frame at a time (pipeline/object_observer.hpp).
 
+#include <cstddef>
 #include <optional>
 #include <span>
 #include <string>
@@ -27,12 +28,20 @@ enum class VideoTracker {
   redetect       ///< RedetectingObjectTracker: rigid, then the colour prompt searched again once lost
 };
 
-/// The tracker named `name` ("rigid", "lk", "redetect"); throws TrackingError naming it otherwise.
+/// The trackers' names, in VideoTracker's order (hudor-track --tracker).
+[[nodiscard]] inline const std::vector<std::string>& video_tracker_names() {
+  static const std::vector<std::string> names{"rigid", "lk", "redetect"};
+  return names;
+}
+
+/// The tracker named `name`; throws TrackingError naming it otherwise.
 [[nodiscard]] inline VideoTracker video_tracker(const std::string& name) {
-  if (name == "rigid") return VideoTracker::rigid;
-  if (name == "lk") return VideoTracker::lucas_kanade;
-  if (name == "redetect") return VideoTracker::redetect;
-  throw TrackingError("tracker '" + name + "' is not one of rigid, lk, redetect");
+  const auto& names = video_tracker_names();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (name == names[i]) return static_cast<VideoTracker>(i);
+  std::string all;
+  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+  throw TrackingError("tracker '" + name + "' is not one of " + all);
 }
 
 /// What a video's tracking needs beside the frames and the query points.
