@@ -163,6 +163,7 @@ TEST_CASE("subsampling on timestamps keeps the first frame at or after each refe
 
 TEST_CASE("reading a missing or non-video file is an error naming it", "[tracking][video]") {
   CHECK_THROWS_WITH(read_video("/nonexistent/clip.mp4"), Catch::Contains("clip.mp4") && Catch::Contains("does not exist"));
+  CHECK_THROWS_WITH(read_video(std::filesystem::temp_directory_path()), Catch::Contains("is a directory"));
   const auto not_video = std::filesystem::temp_directory_path() / "hudor_test_not_a_video.mp4";
   { std::FILE* f = std::fopen(not_video.c_str(), "w"); std::fputs("hello", f); std::fclose(f); }
   CHECK_THROWS_WITH(read_video(not_video), Catch::Contains("hudor_test_not_a_video.mp4"));

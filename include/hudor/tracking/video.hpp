@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <system_error>
 #include <sstream>
 #include <span>
 #include <string>
@@ -57,7 +58,9 @@ inline std::vector<int> subsample_on_timestamps(std::span<const double> timestam
 /// TrackingError naming the file when it cannot be opened, holds no frame, has timestamps that do
 /// not increase, or when rate_hz exceeds its own rate.
 inline VideoFrames read_video(const std::filesystem::path& path, double rate_hz = 0) {
-  if (!std::filesystem::is_regular_file(path)) throw TrackingError("video file '" + path.string() + "' does not exist");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw TrackingError("video file '" + path.string() + "' is a directory, not a video");
+  if (!std::filesystem::is_regular_file(path, ec)) throw TrackingError("video file '" + path.string() + "' does not exist");
   // FFmpeg, the backend that decodes video files: letting OpenCV probe every backend also starts
   // the camera ones (gphoto2 scans USB and leaks what it found, as LeakSanitizer reports).
   cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
