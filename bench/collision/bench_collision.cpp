@@ -16,6 +16,7 @@
 #include "hudor/collision/self_collision.hpp"
 #include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 
@@ -24,7 +25,7 @@ using Robot = hudor::robots::JacoAllegro;
 using Q = Eigen::Matrix<double, Robot::dof, 1>;
 
 SelfCollisionOptions options(double cutoff_m) {
-  SelfCollisionOptions o;
+  SelfCollisionOptions o = SelfCollisionOptions::for_robot<Robot>();
   o.table = Table::halfspace({0, 0, 1}, 0.0);
   o.distance_cutoff_m = cutoff_m;
   return o;

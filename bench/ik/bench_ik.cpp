@@ -15,6 +15,7 @@
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/retarget/gradient_descent_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 

@@ -40,6 +40,7 @@
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/retarget/gradient_descent_ik.hpp"
 #include "hudor/robots/kinova_j2n6s300.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 #ifdef HUDOR_HAVE_KDL
 #include <kdl/chain.hpp>

@@ -8,6 +8,7 @@
 
 #include "hudor/experiment/human_demo.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 

@@ -25,6 +25,7 @@
 #include "hudor/experiment/evaluation.hpp"
 #include "hudor/experiment/session_options.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 

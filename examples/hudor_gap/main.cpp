@@ -22,6 +22,7 @@
 #include "hudor/experiment/gap_diagnostic.hpp"
 #include "hudor/experiment/session_options.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 

@@ -23,6 +23,7 @@
 #include "hudor/experiment/session_options.hpp"
 #include "hudor/experiment/task_session.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 

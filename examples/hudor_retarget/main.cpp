@@ -12,6 +12,7 @@
 #include "hudor/retarget/gradient_descent_ik.hpp"
 #include "hudor/retarget/ik_demonstration.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 

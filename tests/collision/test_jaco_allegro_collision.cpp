@@ -15,6 +15,7 @@
 
 #include "hudor/collision/self_collision.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 
 namespace {
 
@@ -114,7 +115,7 @@ TEST_CASE("JACO+Allegro index and middle abducted towards each other are in cont
 }
 
 TEST_CASE("JACO+Allegro hand lowered into a table is in contact with it", "[collision]") {
-  SelfCollisionOptions o;
+  SelfCollisionOptions o = SelfCollisionOptions::for_robot<Robot>();
   const Q q = candle_mid_hand();
   const double lowest_tip_z = Robot::tip_positions(q).row(2).minCoeff();
   o.table = Table::halfspace({0, 0, 1}, lowest_tip_z);  // table top through the lowest tip centre
@@ -142,7 +143,7 @@ TEST_CASE("JACO+Allegro link Jacobians equal the generated tip frame Jacobians",
 }
 
 TEST_CASE("JACO+Allegro distance gradients match central finite differences", "[collision]") {
-  SelfCollisionOptions o;
+  SelfCollisionOptions o = SelfCollisionOptions::for_robot<Robot>();
   o.table = Table::halfspace({0, 0, 1}, 0.0);
   const SelfCollisionModel<Robot> model(o);
   SelfCollisionData<Robot> data(model), probe(model);

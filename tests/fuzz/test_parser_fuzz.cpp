@@ -354,15 +354,15 @@ TEST_CASE("the task file reader refuses every mutated task description cleanly")
 
 TEST_CASE("the checkpoint reader refuses every mutated checkpoint cleanly, with or without a valid checksum") {
   const fs::path dir = fresh_dir("checkpoint");
-  policy::ResidualPolicyConfig config;
+  policy::ResidualPolicyConfig<4> config;
   config.learner.hidden = {8};
   config.learner.replay_capacity = 64;
   config.learner.batch_size = 4;
   config.learner.num_seed_steps = 0;
   config.learner.num_expl_steps = 0;
   config.max_episode_steps = 6;
-  policy::ResidualPolicy<float> trained(config);
-  policy::ResidualObservation<float> obs;
+  policy::ResidualPolicy<float, 4> trained(config);
+  policy::ResidualObservation<float, 4> obs;
   for (int episode = 0; episode < 3; ++episode) {
     trained.begin_episode();
     for (int t = 0; t < 5; ++t) {
@@ -416,13 +416,13 @@ TEST_CASE("the checkpoint reader refuses every mutated checkpoint cleanly, with 
     }
     write_bytes(file, bytes);
     expect_clean(tally, file.string(), mutation, i, [&] {
-      policy::ResidualPolicy<float> loaded(config);
+      policy::ResidualPolicy<float, 4> loaded(config);
       loaded.load_checkpoint(file);
     });
   }
   fs::create_directories(dir / "folder.bin");
   expect_clean(tally, "folder.bin", "a folder", k_inputs, [&] {
-    policy::ResidualPolicy<float> loaded(config);
+    policy::ResidualPolicy<float, 4> loaded(config);
     loaded.load_checkpoint(dir / "folder.bin");
   });
   report("checkpoint", tally);

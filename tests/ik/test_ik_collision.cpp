@@ -7,6 +7,7 @@
 #include "hudor/collision/self_collision.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "ik_test_helpers.hpp"
 
 using hudor::Configuration;
@@ -20,7 +21,7 @@ constexpr double k_margin_m = 0.005;
 using Rows = hc::CollisionConstraintRows<JacoAllegro, 8>;
 
 hc::SelfCollisionModel<JacoAllegro> make_model() {
-  hc::SelfCollisionOptions options;
+  hc::SelfCollisionOptions options = hc::SelfCollisionOptions::for_robot<JacoAllegro>();
   options.table = hc::Table::halfspace({0, 0, 1}, 0.0);  // the table the arm's base stands on
   return hc::SelfCollisionModel<JacoAllegro>(options);
 }

@@ -10,6 +10,7 @@
 
 #include "hudor/retarget/ik_demonstration.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "hudor_test_support.hpp"
 
 using hudor::Configuration;

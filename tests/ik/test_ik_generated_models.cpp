@@ -9,6 +9,7 @@
 #include "hudor/retarget/gradient_descent_ik.hpp"
 #include "hudor/retarget/trajectory_retarget.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "hudor/robots/kinova_j2n6s300.hpp"
 #include "ik_test_helpers.hpp"
 #include "tree_models.hpp"

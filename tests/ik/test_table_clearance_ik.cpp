@@ -10,6 +10,7 @@
 
 #include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "ik_test_helpers.hpp"
 
 using hudor::Configuration;
@@ -80,7 +81,7 @@ HandLowest hand_lowest(const hc::SelfCollisionModel<JacoAllegro>& model, const C
 }  // namespace
 
 TEST_CASE("table_exempt_links removes the table pairs of the link's whole rigid body, and names an unknown link") {
-  hc::SelfCollisionOptions options;
+  hc::SelfCollisionOptions options = hc::SelfCollisionOptions::for_robot<JacoAllegro>();
   options.table = hc::Table::halfspace({0, 0, 1}, 0.0);
   const hc::SelfCollisionModel<JacoAllegro> all(options);
   options.table_exempt_links = {"index_tip"};

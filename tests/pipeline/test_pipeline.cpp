@@ -244,14 +244,14 @@ TEST_CASE("validation is due every k learning episodes and keeps the policy with
 TEST_CASE("a trainer checkpoint restores the run and refuses to load into another reward") {
   const fs::path dir = hudor::test::process_scratch_dir("pipeline_ckpt");
   const PointTracksf human = moving_tracks(6, 12, Eigen::Vector2f(8.0f, 0.0f));
-  hudor::policy::ResidualPolicyConfig config;
+  hudor::policy::ResidualPolicyConfig<4> config;
   config.learner.num_expl_steps = 0;
   config.learner.num_seed_steps = 0;
   config.learner.batch_size = 4;
   config.max_episode_steps = 10;
-  pl::ResidualTrainer trainer(config, pl::EpisodeRewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {}));
+  pl::ResidualTrainer<4> trainer(config, pl::EpisodeRewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {}));
   // One synthetic episode of 5 actions.
-  hudor::policy::ResidualObservation<float> obs;
+  hudor::policy::ResidualObservation<float, 4> obs;
   trainer.policy().begin_episode();
   for (int t = 0; t < 5; ++t) {
     obs.fingertips.setConstant(0.01f * static_cast<float>(t));
@@ -261,12 +261,12 @@ TEST_CASE("a trainer checkpoint restores the run and refuses to load into anothe
   trainer.policy().end_episode(rewards, obs);
   trainer.save_checkpoint(dir / "checkpoint.bin");
 
-  pl::ResidualTrainer loaded(config, pl::EpisodeRewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {}));
+  pl::ResidualTrainer<4> loaded(config, pl::EpisodeRewarder(pl::RewardKind::hudor, reference_from(human, 200, 100), {}));
   loaded.load_checkpoint(dir / "checkpoint.bin");
   CHECK(loaded.policy().learner().step() == trainer.policy().learner().step());
   CHECK(loaded.policy().act(obs, true) == trainer.policy().act(obs, true));
 
-  pl::ResidualTrainer other(config, pl::EpisodeRewarder(pl::RewardKind::image_ot, reference_from(human, 200, 100), {}));
+  pl::ResidualTrainer<4> other(config, pl::EpisodeRewarder(pl::RewardKind::image_ot, reference_from(human, 200, 100), {}));
   CHECK_THROWS_WITH(other.load_checkpoint(dir / "checkpoint.bin"), Catch::Contains("trainer.reward_kind"));
 }
 

@@ -14,6 +14,7 @@
 #include "hudor/experiment/task_session.hpp"
 #include "hudor/pipeline/trainer.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "hudor_test_support.hpp"
 
 namespace {
@@ -81,10 +82,11 @@ TEST_CASE("in a replay rollout the tracked object displacement follows the simul
 
 TEST_CASE("every command of a rollout keeps the joint limits and the velocity limits, and none is refused") {
   ex::TaskSession<Robot>& s = paper_session();
-  hudor::policy::ResidualPolicyConfig config;
+  hudor::policy::ResidualPolicyConfig<4> config;
+  for (int i = 0; i < 12; ++i) config.exploration_mask[static_cast<std::size_t>(i)] = s.exploration_mask()[i] != 0.0;
   config.residual_limit_m = s.description().residual_limit_m;
   config.learner.num_expl_steps = 1000;  // exploring: OU noise on the masked axes
-  hudor::policy::ResidualPolicy<float> policy(config);
+  hudor::policy::ResidualPolicy<float, 4> policy(config);
   auto& safety = s.safety();
   const long refused_before = safety.num_refused();
   const auto episode = s.run(s.demo_objects(), &policy, pl::ResidualMode::explore, true, "explore");

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "hudor/policy/policy.hpp"
+#include "reference_tasks.hpp"
 #include "hudor_test_support.hpp"
 
 using namespace hudor::policy;
@@ -183,14 +184,14 @@ TEST_CASE("a run resumed from a checkpoint continues bit for bit like an uninter
 }
 
 TEST_CASE("a residual policy resumed mid-episode continues bit for bit", "[policy][residual][checkpoint]") {
-  ResidualPolicyConfig config = ResidualPolicyConfig::for_task(k_music_box);
+  ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_music_box);
   config.learner.num_expl_steps = 40;
   config.learner.num_seed_steps = 40;
   config.learner.obs_stats_steps = 40;
   config.learner.batch_size = 16;
   config.max_episode_steps = 30;
   // A synthetic episode: the replayed targets drift, the object follows the residual's sum.
-  const auto run = [](ResidualPolicy<float>& p, int from, int to, ResidualObservation<float>& o, std::vector<double>& rewards) {
+  const auto run = [](ResidualPolicy<float, 4>& p, int from, int to, ResidualObservation<float, 4>& o, std::vector<double>& rewards) {
     for (int s = from; s < to; ++s) {
       if (s % 30 == 0) p.begin_episode();
       o.fingertips.setConstant(0.001f * static_cast<float>(s % 30));
@@ -204,20 +205,20 @@ TEST_CASE("a residual policy resumed mid-episode continues bit for bit", "[polic
       }
     }
   };
-  ResidualPolicy<float> a(config);
-  ResidualObservation<float> oa;
+  ResidualPolicy<float, 4> a(config);
+  ResidualObservation<float, 4> oa;
   std::vector<double> ra;
   run(a, 0, 200, oa, ra);
 
   const auto path = temp_path("residual.ckpt");
-  ResidualObservation<float> ob;
+  ResidualObservation<float, 4> ob;
   std::vector<double> rb;
   {
-    ResidualPolicy<float> b(config);
+    ResidualPolicy<float, 4> b(config);
     run(b, 0, 115, ob, rb);
     b.save_checkpoint(path);
   }
-  ResidualPolicy<float> resumed(config);
+  ResidualPolicy<float, 4> resumed(config);
   resumed.load_checkpoint(path);
   run(resumed, 115, 200, ob, rb);
   check_identical(a.learner(), resumed.learner());
@@ -327,20 +328,20 @@ TEST_CASE("a failed save leaves the previous checkpoint intact", "[policy][check
 }
 
 TEST_CASE("the residual stays within residual_limit and zero on unmasked axes", "[policy][residual]") {
-  for (const TaskPreset& task : k_task_presets) {
-    ResidualPolicyConfig config = ResidualPolicyConfig::for_task(task);
+  for (const hudor::test::TaskPreset& task : hudor::test::k_task_presets) {
+    ResidualPolicyConfig<4> config = hudor::test::config_for(task);
     config.learner.num_expl_steps = 20;  // cover both exploration phases
     config.learner.num_seed_steps = 20;
     config.learner.obs_stats_steps = 20;
     config.learner.batch_size = 8;
     config.max_episode_steps = 10;
-    ResidualPolicy<float> policy(config);
+    ResidualPolicy<float, 4> policy(config);
     Rng rng(99);
     const auto limit = static_cast<float>(task.residual_limit_m);
     for (int episode = 0; episode < 8; ++episode) {
       policy.begin_episode();
       std::vector<double> rewards;
-      ResidualObservation<float> o;
+      ResidualObservation<float, 4> o;
       for (int s = 0; s < 10; ++s) {
         for (int i = 0; i < 12; ++i) {
           o.fingertips[i] = static_cast<float>(rng.normal());
@@ -367,20 +368,20 @@ TEST_CASE("the residual stays within residual_limit and zero on unmasked axes", 
 }
 
 TEST_CASE("evaluation returns the residual mask * residual_limit * pi(obs)", "[policy][residual]") {
-  ResidualPolicy<float> policy(ResidualPolicyConfig::for_task(k_paper_sliding));
-  ResidualObservation<float> o;
+  ResidualPolicy<float, 4> policy(hudor::test::config_for(hudor::test::k_paper_sliding));
+  ResidualObservation<float, 4> o;
   o.fingertips.setConstant(0.3f);
   o.object_centroid << 0.5f, 0.4f;
   const Eigen::Matrix<float, 12, 1> a = policy.act(o, true);
   const Eigen::Matrix<float, 12, 1> pi = policy.learner().policy_mean(o.vector());
-  const Eigen::Matrix<float, 12, 1> expected = (mask_vector<float>(k_paper_sliding.exploration_mask).array() * 0.015f * pi.array()).matrix();
+  const Eigen::Matrix<float, 12, 1> expected = (mask_vector<float>(hudor::test::k_paper_sliding.exploration_mask).array() * 0.015f * pi.array()).matrix();
   CHECK((a - expected).cwiseAbs().maxCoeff() == 0.0f);
   CHECK(policy.episode_step() == 0);  // evaluation records nothing
 }
 
 TEST_CASE("a non-finite actor output becomes a zero residual and is counted", "[policy][residual]") {
-  ResidualPolicy<float> policy(ResidualPolicyConfig::for_task(k_bread_picking));
-  ResidualObservation<float> o;
+  ResidualPolicy<float, 4> policy(hudor::test::config_for(hudor::test::k_bread_picking));
+  ResidualObservation<float, 4> o;
   o.object_motion[2] = std::numeric_limits<float>::quiet_NaN();
   const Eigen::Matrix<float, 12, 1> a = policy.act(o, true);
   CHECK(a.allFinite());
@@ -389,8 +390,8 @@ TEST_CASE("a non-finite actor output becomes a zero residual and is counted", "[
 }
 
 TEST_CASE("end_episode refuses a reward count that does not match the steps", "[policy][residual]") {
-  ResidualPolicy<float> policy(ResidualPolicyConfig::for_task(k_card_sliding));
-  ResidualObservation<float> o;
+  ResidualPolicy<float, 4> policy(hudor::test::config_for(hudor::test::k_card_sliding));
+  ResidualObservation<float, 4> o;
   policy.begin_episode();
   policy.act(o);
   policy.act(o);
@@ -399,12 +400,12 @@ TEST_CASE("end_episode refuses a reward count that does not match the steps", "[
 
 TEST_CASE("an episode's end bootstraps (the reference's) or, with terminal_episode_end, ends the return", "[policy][residual]") {
   for (const bool terminal : {false, true}) {
-    ResidualPolicyConfig config = ResidualPolicyConfig::for_task(k_card_sliding);
+    ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_card_sliding);
     config.learner.num_expl_steps = 0;
     config.learner.num_seed_steps = 1000;  // no updates: only the stored transitions matter
     config.terminal_episode_end = terminal;
-    ResidualPolicy<float> policy(config);
-    ResidualObservation<float> o;
+    ResidualPolicy<float, 4> policy(config);
+    ResidualObservation<float, 4> o;
     policy.begin_episode();
     for (int t = 0; t < 4; ++t) static_cast<void>(policy.act(o));
     policy.end_episode(std::vector<double>{-1.0, -1.0, -1.0, -2.0}, o);

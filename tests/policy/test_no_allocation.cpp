@@ -23,6 +23,7 @@ std::atomic<long> g_eigen_failures{0};
 #include <catch2/catch.hpp>
 
 #include "hudor/policy/policy.hpp"
+#include "reference_tasks.hpp"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -127,10 +128,10 @@ TEST_CASE("DrqV2 act allocates nothing at hidden 1024", "[policy][allocation]") 
 }
 
 TEST_CASE("ResidualPolicy act allocates nothing", "[policy][allocation]") {
-  ResidualPolicyConfig c = ResidualPolicyConfig::for_task(k_music_box);
+  ResidualPolicyConfig<4> c = hudor::test::config_for(hudor::test::k_music_box);
   c.learner.replay_capacity = 1000;
-  ResidualPolicy<float> policy(c);
-  ResidualObservation<float> o;
+  ResidualPolicy<float, 4> policy(c);
+  ResidualObservation<float, 4> o;
   policy.begin_episode();
   const auto [news, eigen] = allocations_during([&] {
     for (int s = 0; s < 50; ++s) {

@@ -155,7 +155,7 @@ TEST_CASE("OU noise reverts to its mean at rate theta", "[policy][exploration]")
   const int steps = 1000;
   double sum = 0.0;
   for (int c = 0; c < chains; ++c) {
-    OuNoise<double> ou(0.01);
+    OuNoise<double, 12> ou(0.01);
     ou.set_previous(Eigen::Matrix<double, 12, 1>::Constant(0.1));
     for (int t = 0; t < steps; ++t) ou.step(rng);
     sum += ou.value().sum();
@@ -171,7 +171,7 @@ TEST_CASE("OU noise has stationary variance sigma^2 / (2 theta)", "[policy][expl
   // the discrete recursion's exact variance sigma^2 / (2 theta - theta^2 dt) is only 0.08% larger.
   Rng rng(8);
   const double sigma = 0.01;
-  OuNoise<double> ou(sigma);
+  OuNoise<double, 12> ou(sigma);
   for (int t = 0; t < 10000; ++t) ou.step(rng);
   double sq = 0.0;
   const int n = 400000;
@@ -182,7 +182,7 @@ TEST_CASE("OU noise has stationary variance sigma^2 / (2 theta)", "[policy][expl
 
 TEST_CASE("OU reset returns the process to zero", "[policy][exploration]") {
   Rng rng(9);
-  OuNoise<float> ou(0.05f);
+  OuNoise<float, 12> ou(0.05f);
   for (int t = 0; t < 10; ++t) ou.step(rng);
   CHECK(ou.value().norm() > 0);
   ou.reset();
@@ -191,17 +191,17 @@ TEST_CASE("OU reset returns the process to zero", "[policy][exploration]") {
 
 TEST_CASE("scheduled OU halves the process while exploring and re-anchors to the policy every k steps",
           "[policy][exploration]") {
-  ScheduledOuNoise<double> sched(0.01, 5000);
+  ScheduledOuNoise<double, 12> sched(0.01, 5000);
   CHECK(sched.period(5000) == 2);
   CHECK(sched.period(9999) == 2);
   CHECK(sched.period(10000) == 3);
-  ScheduledOuNoise<double> short_expl(0.01, 500);  // below 1000 steps the period grows every 1000 steps
+  ScheduledOuNoise<double, 12> short_expl(0.01, 500);  // below 1000 steps the period grows every 1000 steps
   CHECK(short_expl.period(1499) == 2);
   CHECK(short_expl.period(1500) == 3);
 
   Rng a(1);
   Rng b(1);
-  OuNoise<double> reference(0.01);
+  OuNoise<double, 12> reference(0.01);
   const Eigen::Matrix<double, 12, 1> policy = Eigen::Matrix<double, 12, 1>::Constant(0.004);
   for (int step = 0; step < 5; ++step) {
     const auto x = sched.explore(policy, step, step, a);
@@ -225,7 +225,7 @@ TEST_CASE("a stationary start draws the process from its stationary distribution
   // (standard error 0.9 %); after 25 more steps each axis still correlates with its start by
   // (1 - theta dt)^25 = 0.963 (within 0.02).
   const double sigma = 0.01, theta = 0.15, dt = 0.01;
-  ScheduledOuNoise<double> sched(sigma, 1000000, theta, dt, OuStart::stationary);
+  ScheduledOuNoise<double, 12> sched(sigma, 1000000, theta, dt, OuStart::stationary);
   Rng rng(5);
   const Eigen::Matrix<double, 12, 1> policy = Eigen::Matrix<double, 12, 1>::Zero();
   double sq0 = 0, sq25 = 0, cross = 0;
@@ -242,31 +242,22 @@ TEST_CASE("a stationary start draws the process from its stationary distribution
   CHECK(sq0 / (12.0 * episodes) == Approx(0.25 * stationary).epsilon(0.05));
   CHECK(cross / std::sqrt(sq0 * sq25) == Approx(std::pow(1 - theta * dt, 25)).margin(0.02));
   // The reference's start stays at zero.
-  ScheduledOuNoise<double> zero(sigma, 1000000, theta, dt, OuStart::zero);
+  ScheduledOuNoise<double, 12> zero(sigma, 1000000, theta, dt, OuStart::zero);
   Rng a(5), b(5);
-  OuNoise<double> reference(sigma, theta, dt);
+  OuNoise<double, 12> reference(sigma, theta, dt);
   CHECK((zero.explore(policy, 0, 0, a) - 0.5 * reference.step(b)).norm() < 1e-15);
 }
 
-TEST_CASE("the four task masks select the paper's fingertip axes", "[policy][exploration]") {
-  const auto selected = [](const ExplorationMask& m) {
-    std::set<int> s;
-    for (int i = 0; i < k_fingertip_axes; ++i)
-      if (m[static_cast<std::size_t>(i)]) s.insert(i);
-    return s;
-  };
-  constexpr int index = 0, middle = 1, ring = 2, thumb = 3, x = 0, y = 1, z = 2;
-  const auto ax = fingertip_axis;
-  CHECK(selected(k_bread_picking.exploration_mask) ==
-        std::set<int>{ax(index, x), ax(middle, x), ax(ring, x), ax(thumb, x)});
-  CHECK(selected(k_card_sliding.exploration_mask) == std::set<int>{ax(thumb, x), ax(thumb, y)});
-  CHECK(selected(k_music_box.exploration_mask) ==
-        std::set<int>{ax(index, x), ax(index, y), ax(index, z), ax(thumb, x), ax(thumb, y), ax(thumb, z)});
-  CHECK(selected(k_paper_sliding.exploration_mask) ==
-        std::set<int>{ax(index, x), ax(index, z), ax(middle, x), ax(middle, z), ax(ring, x), ax(ring, z), ax(thumb, x),
-                      ax(thumb, z)});
-  CHECK(k_bread_picking.residual_limit_m == 0.05);
-  CHECK(k_card_sliding.residual_limit_m == 0.01);
-  CHECK(k_music_box.residual_limit_m == 0.007);
-  CHECK(k_paper_sliding.residual_limit_m == 0.015);
+TEST_CASE("an exploration mask indexes each fingertip's x, y, z, for any number of tips", "[policy][exploration]") {
+  static_assert(fingertip_axes<4> == 12 && fingertip_axes<3> == 9);
+  CHECK(fingertip_axis(0, 0) == 0);
+  CHECK(fingertip_axis(2, 1) == 7);
+  CHECK(fingertip_axis(3, 2) == 11);
+  ExplorationMask<3> three{};
+  three[static_cast<std::size_t>(fingertip_axis(0, 2))] = true;  // tip 0's z
+  three[static_cast<std::size_t>(fingertip_axis(2, 0))] = true;  // tip 2's x
+  const Eigen::Matrix<double, 9, 1> v = mask_vector<double>(three);
+  Eigen::Matrix<double, 9, 1> expected = Eigen::Matrix<double, 9, 1>::Zero();
+  expected[2] = expected[6] = 1.0;
+  CHECK(v == expected);
 }

@@ -8,6 +8,7 @@
 
 #include "hudor/retarget/table_clearance_ik.hpp"
 #include "hudor/robots/kinova_j2n6s300_gripper.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "ik_test_helpers.hpp"
 
 using hudor::Configuration;
@@ -18,9 +19,9 @@ namespace hc = hudor::collision;
 namespace {
 
 hc::SelfCollisionOptions gripper_options() {
-  hc::SelfCollisionOptions o;
-  o.palm_link = "j2n6s300_link_6";
-  o.excluded_link_pairs.clear();
+  hc::SelfCollisionOptions o = hc::SelfCollisionOptions::for_robot<Gripper>();  // HandTraits: link 6 is the palm
+  CHECK(o.palm_link == "j2n6s300_link_6");
+  CHECK(o.excluded_link_pairs.empty());
   return o;
 }
 
@@ -59,8 +60,7 @@ TEST_CASE("gripper: with the fingers open nothing touches; closed fully, the opp
 }
 
 TEST_CASE("fingertip IK with the table rows on the gripper: tips pressed into the table, the hand body kept out of it") {
-  // The pieces retarget::TableClearanceIk composes (its SelfCollisionOptions keep the Allegro's
-  // excluded pair, which this model has not): hand-table pairs only, the fingers exempt.
+  // The pieces retarget::TableClearanceIk composes: hand-table pairs only, the fingers exempt.
   Configuration<Gripper> q;
   q << 0.0, 3.5, 1.8, 0.0, 1.3, 0.0, 0.7, 0.7, 0.7;  // the tool axis 28 deg off straight down, 0.44 m up
   const auto tips = Gripper::tip_positions(q);

@@ -12,6 +12,7 @@
 
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/robots/kinova_j2n6s300_gripper.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "ik_test_helpers.hpp"
 
 using hudor::Configuration;

@@ -26,6 +26,7 @@
 
 #include "hudor/env/safety.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "hudor/ros/messages.hpp"
 #include "hudor/ros/ros_environment.hpp"
 #include "hudor/ros/msg/kinova_msgs/JointVelocity.h"

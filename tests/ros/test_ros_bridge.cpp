@@ -11,6 +11,7 @@
 
 #include "hudor/env/safety.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "hudor/ros/ros_environment.hpp"
 #include "ros_test_support.hpp"
 

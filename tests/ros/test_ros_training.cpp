@@ -105,12 +105,12 @@ TEST_CASE("ros: a short training run through the bridge tracks the camera frames
   safe.workspace_max_m = Eigen::Vector3d(1.2, 1.2, 1.6);
   env::SafetyLayer robot(bridge, safe);
 
-  hudor::policy::ResidualPolicyConfig config;
+  hudor::policy::ResidualPolicyConfig<4> config;
   config.max_episode_steps = steps;
   config.learner.num_expl_steps = config.learner.num_seed_steps = steps - 1;  // one episode of pure exploration
   config.learner.obs_stats_steps = steps - 1;
   config.learner.batch_size = 8;
-  pl::ResidualTrainer trainer(config, pl::EpisodeRewarder(pl::RewardKind::hudor, human_reference(steps), pl::RewardSettings{}));
+  pl::ResidualTrainer<4> trainer(config, pl::EpisodeRewarder(pl::RewardKind::hudor, human_reference(steps), pl::RewardSettings{}));
   const hudor::retarget::DampedLeastSquaresIk<Robot> ik;
   const pl::RolloutPlan<Robot> p = plan(steps);
 

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "hudor/robots/jaco_allegro.hpp"
+#include "hudor/robots/hand_traits.hpp"
 #include "hudor/sim/mujoco_env.hpp"
 #include "hudor_test_support.hpp"
 

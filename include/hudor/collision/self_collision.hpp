@@ -7,7 +7,9 @@
 // threads) and a mutable SelfCollisionData per thread (poses, results). The per-query path
 // allocates nothing of its own (FCL's GJK allocates its small support objects).
 //
-//   SelfCollisionModel<JacoAllegro> model({.table = Table::halfspace({0, 0, 1}, 0.0)});
+//   SelfCollisionOptions options = SelfCollisionOptions::for_robot<JacoAllegro>();  // its palm (HandTraits)
+//   options.table = Table::halfspace({0, 0, 1}, 0.0);
+//   SelfCollisionModel<JacoAllegro> model(options);
 //   SelfCollisionData<JacoAllegro> data(model);
 //   compute_distance_jacobians(model, data, q);   // data.distances[i], data.distance_jacobians.row(i)
 
@@ -32,6 +34,7 @@
 #include "hudor/collision/shape_distance.hpp"
 #include "hudor/collision/table.hpp"
 #include "hudor/kinematics/collision_shape.hpp"
+#include "hudor/kinematics/hand.hpp"
 #include "hudor/kinematics/robot_model.hpp"
 
 namespace hudor::collision {
@@ -109,15 +112,14 @@ struct CollisionPair {
 struct SelfCollisionOptions {
   /// The hand's palm: links below it are fingers (one per moving child branch), the palm link
   /// and links fixed below it are the palm, all links above it (even rigid ones) the arm.
-  /// Empty: no hand, every self pair is arm-arm and every shape off the root body meets the table.
-  std::string palm_link = "allegro_palm";
+  /// Empty (the default): no hand, every self pair is arm-arm and every shape off the root body
+  /// meets the table. for_robot() takes the model's (HandTraits).
+  std::string palm_link;
   /// Checked against the hand's shapes (or, without a hand, every shape not on the root body).
   std::optional<Table> table;
-  /// Further link pairs never to check (by link name), e.g. parts that touch by design. The
-  /// default is the Allegro's: the thumb's rotator box (link 13) sits inside the palm box (they
-  /// overlap at 71 % of random configurations and at mid-range, by 7.8 mm: the real palm has a
-  /// recess there).
-  std::vector<std::pair<std::string, std::string>> excluded_link_pairs{{"allegro_palm", "allegro_link_13"}};
+  /// Further link pairs never to check (by link name), e.g. parts that touch by design
+  /// (HandTraits::excluded_link_pairs).
+  std::vector<std::pair<std::string, std::string>> excluded_link_pairs;
   /// Links (by name) whose rigid body, the link and every link fixed to it, is never checked
   /// against the table: e.g. the fingertips (with the distal links they are fixed to), whose
   /// contact with the table or with an object lying on it is the task's (their targets decide it).
@@ -130,11 +132,14 @@ struct SelfCollisionOptions {
   double distance_cutoff_m = std::numeric_limits<double>::infinity();
   DistanceSettings distance;
 
-  /// For a robot without a hand (e.g. the JACO alone): no palm, no Allegro exclusions.
-  static SelfCollisionOptions without_hand() {
+  /// For a robot without a hand (e.g. the JACO alone): no palm, no exclusions (the defaults).
+  static SelfCollisionOptions without_hand() { return {}; }
+  /// The model's hand: its palm and its excluded link pairs (HandTraits<Robot>).
+  template <class Robot>
+  static SelfCollisionOptions for_robot() {
     SelfCollisionOptions o;
-    o.palm_link.clear();
-    o.excluded_link_pairs.clear();
+    o.palm_link = std::string(HandTraits<Robot>::palm_link);
+    for (const LinkPair& p : HandTraits<Robot>::excluded_link_pairs) o.excluded_link_pairs.emplace_back(p.a, p.b);
     return o;
   }
 };
@@ -152,7 +157,7 @@ class SelfCollisionModel {
   static constexpr int num_shapes = static_cast<int>(Robot::collision_shapes.size());
 
   /// Builds the FCL geometries and the pair list; throws CollisionError for an unknown link name.
-  explicit SelfCollisionModel(SelfCollisionOptions options = {}) : options_(std::move(options)) {
+  explicit SelfCollisionModel(SelfCollisionOptions options = SelfCollisionOptions::for_robot<Robot>()) : options_(std::move(options)) {
     find_bodies();
     classify_links();
     build_geometry();

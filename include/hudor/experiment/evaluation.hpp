@@ -100,10 +100,10 @@ inline void check_evaluation_outputs(const EvaluationRequest& request) {
 
 /// The policies of the methods (null for the replay), every run checked and its checkpoint loaded.
 template <RobotModel Robot>
-[[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer>> load_methods(TaskSession<Robot>& session,
+[[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>> load_methods(TaskSession<Robot>& session,
                                                                                    const EvaluationRequest& request,
                                                                                    const std::string& demo_hash) {
-  std::vector<std::unique_ptr<pipeline::ResidualTrainer>> trainers;
+  std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>> trainers;
   for (const std::string& method : request.methods) {
     if (method == "replay") {
       trainers.emplace_back();
@@ -111,8 +111,8 @@ template <RobotModel Robot>
     }
     if (!request.runs) throw ArgumentError("--runs is required for the methods other than replay");
     const RunConfig config = read_method_run(*request.runs, method, session.description().task, demo_hash);
-    auto trainer = std::make_unique<pipeline::ResidualTrainer>(
-        policy_config(session.description(), config, session.steps() - 1),
+    auto trainer = std::make_unique<pipeline::ResidualTrainer<Robot::num_tips>>(
+        policy_config<Robot::num_tips>(session.description(), session.exploration_mask(), config, session.steps() - 1),
         pipeline::EpisodeRewarder(config.reward, session.human_reference(), session.reward_settings()));
     const std::filesystem::path file =
         *request.runs / method / (request.checkpoint == "best" ? RunFiles::best_checkpoint : RunFiles::checkpoint);
@@ -177,7 +177,7 @@ template <RobotModel Robot>
 /// progress, per-episode lines when verbose). Returns nullopt when a signal stopped it.
 template <RobotModel Robot>
 [[nodiscard]] std::optional<std::vector<MethodResult>> evaluate(TaskSession<Robot>& session, const EvaluationRequest& request,
-                                                                const std::vector<std::unique_ptr<pipeline::ResidualTrainer>>& trainers,
+                                                                const std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>>& trainers,
                                                                 bool verbose, std::ostream& progress) {
   const std::string task = session.description().task;
   const std::string unit = session.description().success_unit;
@@ -189,7 +189,7 @@ template <RobotModel Robot>
   for (std::size_t m = 0; m < request.methods.size(); ++m) {
     MethodResult r;
     r.method = request.methods[m];
-    pipeline::ResidualTrainer* trainer = trainers[m].get();
+    pipeline::ResidualTrainer<Robot::num_tips>* trainer = trainers[m].get();
     if (trainer) r.episodes_trained = trainer->episodes_done();
     for (int i = 0; i < request.configs; ++i) {
       if (stop_requested()) return std::nullopt;

@@ -121,7 +121,7 @@ template <RobotModel Robot>
   GapReport report;
   report.task = d.task;
   report.residual_limit_m = d.residual_limit_m;
-  const Eigen::Matrix<double, 3 * Robot::num_tips, 1> mask = d.exploration_mask;
+  const Eigen::Matrix<double, 3 * Robot::num_tips, 1> mask = session.exploration_mask();
   report.axes = explored_axes<Robot::num_tips>(mask);
   const std::vector<Eigen::Vector3d> grid = gap_grid(report.axes, d.residual_limit_m, options.levels);
   std::vector<std::vector<env::ObjectPose>> starts;

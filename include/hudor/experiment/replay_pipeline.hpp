@@ -107,7 +107,7 @@ template <RobotModel Robot, class Solver>
   retarget::FingertipTrajectory<Robot> trajectory;
   for (int k = 0; k < out.aligned.size(); ++k) {
     trajectory.time_s.push_back(static_cast<double>(k) / rate_hz);
-    trajectory.targets.push_back(out.aligned.fingertip_m.col(k).reshaped(3, Robot::num_tips));
+    trajectory.targets.push_back(retarget::robot_tips_from_human<Robot>(out.aligned.fingertip_m.col(k)));
   }
   // The first step from q_start, with reproducible random restarts if q_start does not converge
   // (as retarget_demonstration's cold first step); every later step warm-started from the one before.

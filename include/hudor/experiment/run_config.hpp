@@ -160,11 +160,14 @@ struct RunConfig {
   }
 };
 
-/// The residual policy of a run: the task's exploration mask and residual limit, the reference's
-/// DrQ-v2 settings, and exploration for the first explore_episodes episodes of steps actions each.
-[[nodiscard]] inline policy::ResidualPolicyConfig policy_config(const sim::TaskDescription& task, const RunConfig& run, int actions_per_episode) {
-  policy::ResidualPolicyConfig c;
-  for (int i = 0; i < 12; ++i) c.exploration_mask[static_cast<std::size_t>(i)] = task.exploration_mask[i] != 0.0;
+/// The residual policy of a run: the exploration mask (the task's, on the robot's fingertips:
+/// TaskSession::exploration_mask) and residual limit, the reference's DrQ-v2 settings, and
+/// exploration for the first explore_episodes episodes of steps actions each.
+template <int Tips>
+[[nodiscard]] policy::ResidualPolicyConfig<Tips> policy_config(const sim::TaskDescription& task, const Eigen::Matrix<double, 3 * Tips, 1>& mask,
+                                                                const RunConfig& run, int actions_per_episode) {
+  policy::ResidualPolicyConfig<Tips> c;
+  for (int i = 0; i < 3 * Tips; ++i) c.exploration_mask[static_cast<std::size_t>(i)] = mask[i] != 0.0;
   c.residual_limit_m = task.residual_limit_m;
   c.max_episode_steps = task.max_episode_steps;
   c.ou_start = policy::OuStart::stationary;  // each exploring episode holds an offset (policy/exploration.hpp)

@@ -83,7 +83,7 @@ class TaskSession {
     if (aligned_.size() > description_.max_episode_steps)
       throw ExperimentError(options.demo_dir.string() + ": the demonstration has " + std::to_string(aligned_.size()) +
                      " control steps, more than the task's episode.max_steps = " + std::to_string(description_.max_episode_steps));
-    for (int k = 0; k < aligned_.size(); ++k) targets_.push_back(aligned_.fingertip_m.col(k).reshaped(3, Robot::num_tips));
+    for (int k = 0; k < aligned_.size(); ++k) targets_.push_back(retarget::robot_tips_from_human<Robot>(aligned_.fingertip_m.col(k)));
     const auto objects = load_initial_objects(options.demo_dir / "simulation.json");
     if (objects) demo_objects_ = *objects;
     else {
@@ -102,6 +102,12 @@ class TaskSession {
   [[nodiscard]] const pipeline::HumanReference& human_reference() const { return human_; }
   [[nodiscard]] const std::vector<env::ObjectPose>& demo_objects() const { return demo_objects_; }
   [[nodiscard]] const std::vector<TipPositions<Robot>>& replay_targets() const { return targets_; }
+  /// The task's exploration mask (written over the human's fingers, exploration.offset_mask) on
+  /// the robot's fingertips: each tip explores the axes of the human fingertip it follows
+  /// (HandTraits<Robot>::human_fingers). 1: explored.
+  [[nodiscard]] Eigen::Matrix<double, 3 * Robot::num_tips, 1> exploration_mask() const {
+    return retarget::robot_tips_from_human<Robot>(description_.exploration_mask).reshaped();
+  }
   [[nodiscard]] int steps() const { return static_cast<int>(targets_.size()); }
   /// The human's object centroid trajectory (px), one per control step (for plots).
   [[nodiscard]] const std::vector<Eigen::Vector2d>& human_centroids_px() const { return human_centroids_px_; }
@@ -173,7 +179,7 @@ class TaskSession {
 
   /// Plays one episode from objects (policy null for the open-loop replay); correction_m: a constant
   /// correction of the fingertip targets from step 1 on (pipeline::RolloutPlan::correction_m).
-  [[nodiscard]] SimEpisode<Robot> run(const std::vector<env::ObjectPose>& objects, policy::ResidualPolicy<float>* policy,
+  [[nodiscard]] SimEpisode<Robot> run(const std::vector<env::ObjectPose>& objects, pipeline::ResidualPolicyFor<Robot>* policy,
                                       pipeline::ResidualMode mode, bool spatial_offset, const std::string& what,
                                       const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero()) {
     SimEpisode<Robot> out;

@@ -110,7 +110,7 @@ inline bool open_run_folder(const TrainingRequest& request) {
 /// The validation of the policy after `episode`: its mean action from each validation start
 /// (seeds k_validation_seed + i), scored with the run's reward.
 template <RobotModel Robot>
-[[nodiscard]] std::vector<ValidationEpisode> validate(TaskSession<Robot>& session, pipeline::ResidualTrainer& trainer, const RunConfig& config,
+[[nodiscard]] std::vector<ValidationEpisode> validate(TaskSession<Robot>& session, pipeline::ResidualTrainer<Robot::num_tips>& trainer, const RunConfig& config,
                                                       int episode) {
   std::vector<ValidationEpisode> out;
   for (int i = 0; i < config.validate_episodes; ++i) {
@@ -184,7 +184,7 @@ TrainingOutcome train(TaskSession<Robot>& session, const TrainingRequest& reques
   const RunConfig& config = request.config;
   const fs::path& out = request.out;
   const bool has_checkpoint = open_run_folder(request);
-  pl::ResidualTrainer trainer(policy_config(session.description(), config, session.steps() - 1),
+  pl::ResidualTrainer<Robot::num_tips> trainer(policy_config<Robot::num_tips>(session.description(), session.exploration_mask(), config, session.steps() - 1),
                               pl::EpisodeRewarder(config.reward, session.human_reference(), session.reward_settings()));
   if (has_checkpoint) trainer.load_checkpoint(out / RunFiles::checkpoint);
   const int done = trainer.episodes_done();

@@ -61,8 +61,8 @@ struct RolloutRecord {
   std::vector<cv::Mat> frames;  ///< T BGR frames (frame 0 after the reset to a_r,0)
   tracking::PointTracksf tracks;  ///< T x N
   /// obs_t for t = 1 .. T-1 (before action t) and the final one after the last frame: T entries.
-  std::vector<policy::ResidualObservation<float>> observations;
-  Eigen::Matrix<double, 12, Eigen::Dynamic> residual_m;  ///< a_t - a_r,t - offset, t = 1 .. T-1 (columns)
+  std::vector<policy::ResidualObservation<float, Robot::num_tips>> observations;
+  Eigen::Matrix<double, 3 * Robot::num_tips, Eigen::Dynamic> residual_m;  ///< a_t - a_r,t - offset, t = 1 .. T-1 (columns)
   /// The fingertip targets commanded at frames 0 .. T-1 (a_t, stacked per tip, robot base frame, m)
   /// and the fingertips measured after them (FK of the measured joints).
   Eigen::Matrix<double, 3 * Robot::num_tips, Eigen::Dynamic> commanded_tips_m, measured_tips_m;
@@ -94,10 +94,13 @@ inline void to_bgr(const env::RgbImage& rgb, cv::Mat& bgr) {
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
 }
 
-/// The fingertip targets as the 12-vector of the residual policy ([index, middle, ring, thumb] x xyz).
+/// The residual policy of a robot model: its axes are the model's fingertips' (3 per tip).
 template <RobotModel Robot>
-[[nodiscard]] Eigen::Matrix<float, 12, 1> stacked(const TipPositions<Robot>& tips) {
-  static_assert(Robot::num_tips == 4, "the residual policy acts on four fingertips");
+using ResidualPolicyFor = policy::ResidualPolicy<float, Robot::num_tips>;
+
+/// The fingertip targets as the residual policy stacks them (tip by tip, xyz; the model's tip order).
+template <RobotModel Robot>
+[[nodiscard]] Eigen::Matrix<float, 3 * Robot::num_tips, 1> stacked(const TipPositions<Robot>& tips) {
   return tips.template cast<float>().reshaped();
 }
 
@@ -111,7 +114,7 @@ template <RobotModel Robot>
 template <class Env, class Ik, class Tracker, class AfterCommand>
   requires env::Environment<Env>
 [[nodiscard]] RolloutRecord<typename Env::Robot> run_rollout(env::SafetyLayer<Env>& safety, const RolloutPlan<typename Env::Robot>& plan,
-                                                             const Ik& ik, ObjectObserver<Tracker>& observer, policy::ResidualPolicy<float>* policy,
+                                                             const Ik& ik, ObjectObserver<Tracker>& observer, ResidualPolicyFor<typename Env::Robot>* policy,
                                                              ResidualMode mode, AfterCommand&& after_command,
                                                              const std::string& what = "episode") {
   using Robot = typename Env::Robot;
@@ -120,7 +123,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
   RolloutRecord<Robot> out;
   const int steps = static_cast<int>(plan.targets.size());
-  out.residual_m.setZero(12, steps - 1);
+  out.residual_m.setZero(3 * Robot::num_tips, steps - 1);
   const retarget::JointBounds<Robot> limits = retarget::JointBounds<Robot>::from_model();
   const env::SafetyLimits<Robot>& safe = safety.limits();
   const Configuration<Robot> max_step = 0.95 * safe.max_velocity * safe.control_period_s;
@@ -174,7 +177,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   });
 
   const auto observation = [&](int t) {
-    policy::ResidualObservation<float> obs;
+    policy::ResidualObservation<float, Robot::num_tips> obs;
     const int k = std::min(t, steps - 1);
     obs.fingertips = stacked<Robot>(measured);
     obs.fingertip_change = stacked<Robot>(plan.targets[static_cast<std::size_t>(k)]) -
@@ -186,14 +189,14 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   if (policy != nullptr && mode == ResidualMode::explore) policy->begin_episode();
   Configuration<Robot> q_prev = safety.hold_target();
   for (int t = 1; t < steps; ++t) {
-    const policy::ResidualObservation<float> obs = observation(t);
+    const policy::ResidualObservation<float, Robot::num_tips> obs = observation(t);
     out.observations.push_back(obs);
     TipPositions<Robot> targets = offset_tips(plan.targets[static_cast<std::size_t>(t)]) + plan.correction_m;
     if (mode != ResidualMode::replay) {
       // The policy's a = a_r + residual, rebuilt in double from its (float) residual.
       timed(out.times.policy_s, [&] { static_cast<void>(policy->act(obs, mode == ResidualMode::eval)); });
       out.residual_m.col(t - 1) = policy->residual().template cast<double>();
-      targets += out.residual_m.col(t - 1).reshaped(3, 4);
+      targets += out.residual_m.col(t - 1).reshaped(3, Robot::num_tips);
     }
     retarget::JointBounds<Robot> box;
     box.lower = limits.lower.cwiseMax(q_prev - max_step);

@@ -47,18 +47,23 @@ struct EpisodeSummary {
   return out.str();
 }
 
-/// The residual policy, the rewarder and the episode count of one run.
+/// The residual policy, the rewarder and the episode count of one run; Tips: the robot's
+/// fingertips (RobotModel::num_tips).
+template <int Tips>
 class ResidualTrainer {
  public:
-  ResidualTrainer(const policy::ResidualPolicyConfig& config, EpisodeRewarder rewarder)
+  using Policy = policy::ResidualPolicy<float, Tips>;
+
+  ResidualTrainer(const typename Policy::Config& config, EpisodeRewarder rewarder)
       : policy_(config), rewarder_(std::move(rewarder)) {}
 
-  [[nodiscard]] policy::ResidualPolicy<float>& policy() { return policy_; }
+  [[nodiscard]] Policy& policy() { return policy_; }
   [[nodiscard]] const EpisodeRewarder& rewarder() const { return rewarder_; }
   [[nodiscard]] int episodes_done() const { return episodes_; }
 
   /// Scores a finished exploration rollout, hands it to the learner and returns its summary.
   template <RobotModel Robot>
+    requires(Robot::num_tips == Tips)
   [[nodiscard]] EpisodeSummary learn(const RolloutRecord<Robot>& rollout, bool success, double measure, const std::string& what) {
     using Clock = std::chrono::steady_clock;
     EpisodeSummary s;
@@ -111,7 +116,7 @@ class ResidualTrainer {
   /// error throws (PolicyError or PipelineError naming the file and the field), changing nothing.
   void load_checkpoint(const std::filesystem::path& path) {
     policy::CheckpointReader r(path);
-    policy::ResidualPolicy<float> staged(policy_);
+    Policy staged(policy_);
     staged.load(r, "residual_policy");
     const auto episodes = r.value<std::int64_t>("trainer.episodes");
     if (episodes < 0) throw r.error("trainer.episodes", "is negative");
@@ -129,7 +134,7 @@ class ResidualTrainer {
   }
 
  private:
-  policy::ResidualPolicy<float> policy_;
+  Policy policy_;
   EpisodeRewarder rewarder_;
   int episodes_ = 0;
 };

@@ -1,7 +1,7 @@
 #pragma once
 // Exploration for the residual policy: Ornstein-Uhlenbeck noise, HuDOR's scheduled variant that
-// re-anchors the process to the policy's action, and exploration masks over the 12 fingertip
-// axes with the paper's four tasks as named constants.
+// re-anchors the process to the policy's action, and exploration masks over a robot's fingertip
+// axes (3 per tip).
 
 #include <array>
 #include <cmath>
@@ -16,55 +16,37 @@
 
 namespace hudor::policy {
 
-/// The 12 fingertip axes, ordered [index, middle, ring, thumb] x [x, y, z] (as the reference's offset_mask).
-inline constexpr int k_fingertip_axes = 12;
-using ExplorationMask = std::array<bool, k_fingertip_axes>;
+/// The residual's axes for a robot with Tips fingertips: [tip 0, .., tip Tips-1] x [x, y, z], in
+/// the robot model's tip order (the JACO + Allegro's: index, middle, ring, thumb).
+template <int Tips>
+inline constexpr int fingertip_axes = 3 * Tips;
+/// Which fingertip axes the residual explores (true) and acts on.
+template <int Tips>
+using ExplorationMask = std::array<bool, static_cast<std::size_t>(3 * Tips)>;
 
-/// Axis index of finger f (0 index, 1 middle, 2 ring, 3 thumb) along a (0 x, 1 y, 2 z).
-constexpr int fingertip_axis(int finger, int axis) { return 3 * finger + axis; }
-
-/// A task's exploration mask and residual limit (metres, per axis), from the paper's configurations.
-struct TaskPreset {
-  std::string_view name;
-  ExplorationMask exploration_mask;
-  double residual_limit_m;
-};
-
-// clang-format off
-/// Bread picking: x of all fingers, +-5 cm.
-inline constexpr TaskPreset k_bread_picking{"bread_picking",
-    {true, false, false, true, false, false, true, false, false, true, false, false}, 0.05};
-/// Card sliding: thumb x and y, +-1 cm.
-inline constexpr TaskPreset k_card_sliding{"card_sliding",
-    {false, false, false, false, false, false, false, false, false, true, true, false}, 0.01};
-/// Music box: index and thumb xyz, +-7 mm.
-inline constexpr TaskPreset k_music_box{"music_box",
-    {true, true, true, false, false, false, false, false, false, true, true, true}, 0.007};
-/// Paper sliding: x and z of all fingers, +-1.5 cm.
-inline constexpr TaskPreset k_paper_sliding{"paper_sliding",
-    {true, false, true, true, false, true, true, false, true, true, false, true}, 0.015};
-// clang-format on
-inline constexpr std::array<TaskPreset, 4> k_task_presets{k_bread_picking, k_card_sliding, k_music_box, k_paper_sliding};
+/// Axis index of fingertip `tip` along `axis` (0 x, 1 y, 2 z).
+constexpr int fingertip_axis(int tip, int axis) { return 3 * tip + axis; }
 
 /// The mask as a 0/1 vector, to multiply residuals with.
-template <class Scalar>
-Eigen::Matrix<Scalar, k_fingertip_axes, 1> mask_vector(const ExplorationMask& mask) {
-  Eigen::Matrix<Scalar, k_fingertip_axes, 1> v;
-  for (int i = 0; i < k_fingertip_axes; ++i) v[i] = mask[static_cast<std::size_t>(i)] ? Scalar(1) : Scalar(0);
+template <class Scalar, std::size_t Axes>
+Eigen::Matrix<Scalar, static_cast<int>(Axes), 1> mask_vector(const std::array<bool, Axes>& mask) {
+  Eigen::Matrix<Scalar, static_cast<int>(Axes), 1> v;
+  for (std::size_t i = 0; i < Axes; ++i) v[static_cast<Eigen::Index>(i)] = mask[i] ? Scalar(1) : Scalar(0);
   return v;
 }
 
 /// Ornstein-Uhlenbeck process, Euler-Maruyama: x <- x + theta (mu - x) dt + sigma sqrt(dt) N(0, 1).
 /// Its stationary variance is sigma^2 / (2 theta) (exactly sigma^2 / (2 theta - theta^2 dt) for the
 /// discrete recursion). Defaults are the reference's: theta 0.15, dt 0.01, mu 0.
-template <class Scalar, int Dim = k_fingertip_axes>
+/// Dim: the number of axes (fixed at compile time).
+template <class Scalar, int Dim>
 class OuNoise {
  public:
   using VectorType = Eigen::Matrix<Scalar, Dim, 1>;
 
   OuNoise() : OuNoise(Scalar(0.1)) {}
-  explicit OuNoise(Scalar sigma, Scalar theta = Scalar(0.15), Scalar dt = Scalar(0.01), Eigen::Index dim = Dim)
-      : sigma_(sigma), theta_(theta), dt_(dt), mu_(VectorType::Zero(dim)), x_(VectorType::Zero(dim)) {}
+  explicit OuNoise(Scalar sigma, Scalar theta = Scalar(0.15), Scalar dt = Scalar(0.01))
+      : sigma_(sigma), theta_(theta), dt_(dt), mu_(VectorType::Zero()), x_(VectorType::Zero()) {}
 
   /// Back to x0 = mu (the reference resets at every episode start).
   void reset() { x_ = mu_; }
@@ -117,17 +99,17 @@ class OuNoise {
 ///    stepped once, k = int((step - E) / E) + 2 (E = num_expl_steps, or 1000 if E < 1000); other
 ///    steps use the policy's residual unchanged.
 /// The reference code also resets an undefined `arm_ou_noise`; this implements the intent (one
-/// 12-D process over the fingertip axes).
+/// process over the fingertip axes).
 /// Where an episode's process starts (OuStart): at 0, as the reference does, or drawn from the
 /// process's stationary distribution (our default for training, docs/results.md): the reference's
 /// episodes run up to 120 steps, ours 15-30, in which a process started at 0 spreads only about
 /// 0.05 L sqrt(t), under a millimetre at the contact steps of most tasks.
 enum class OuStart { zero, stationary };
 
-template <class Scalar>
+template <class Scalar, int Dim>
 class ScheduledOuNoise {
  public:
-  using VectorType = Eigen::Matrix<Scalar, k_fingertip_axes, 1>;
+  using VectorType = Eigen::Matrix<Scalar, Dim, 1>;
 
   ScheduledOuNoise() = default;
   ScheduledOuNoise(double residual_limit_m, std::int64_t num_expl_steps, double theta = 0.15, double dt = 0.01,
@@ -158,14 +140,14 @@ class ScheduledOuNoise {
     return policy_residual;
   }
 
-  [[nodiscard]] const OuNoise<Scalar>& process() const { return noise_; }
+  [[nodiscard]] const OuNoise<Scalar, Dim>& process() const { return noise_; }
   void save(CheckpointWriter& w, const std::string& name) const { noise_.save(w, name); }
   void load(CheckpointReader& r, const std::string& name) { noise_.load(r, name); }
 
  private:
   std::int64_t num_expl_steps_ = 5000;
   OuStart start_ = OuStart::zero;
-  OuNoise<Scalar> noise_;
+  OuNoise<Scalar, Dim> noise_;
 };
 
 }  // namespace hudor::policy

@@ -3,14 +3,15 @@
 // video (a_r) and a DrQ-v2 actor learns a bounded correction on the axes the task's exploration
 // mask selects:  a = a_r + mask * residual_limit * pi(obs),  |a - a_r| <= residual_limit always.
 //
-// Observation layout (k_residual_obs_dim = 29 values, in this order; the paper's observation, the
-// robot's fingertips, the object's centroid and motion, then the replay's step, which the
-// reference's actor also takes as its input beside the observation):
-//   [ 0, 12) the robot's fingertip positions, FK of its measured joints, metres, robot base frame,
-//            [index, middle, ring, thumb] x xyz
-//   [12, 24) fingertip change ds, metres: the step the replay commands now (a_r,t - a_r,t-1)
-//   [24, 26) object centroid, normalised image coordinates (x / width, y / height)
-//   [26, 29) object motion: centroid translation x, y (normalised) and rotation term since the episode start
+// Sized by the robot's fingertips: Tips tips give A = 3 Tips residual axes ([tip 0 .. tip Tips-1]
+// x xyz, the model's tip order; the JACO + Allegro: index, middle, ring, thumb, A = 12).
+// Observation layout (residual_obs_dim<Tips> = 2 A + 5 values, 29 for four tips, in this order;
+// the paper's observation, the robot's fingertips, the object's centroid and motion, then the
+// replay's step, which the reference's actor also takes as its input beside the observation):
+//   [ 0,  A)    the robot's fingertip positions, FK of its measured joints, metres, robot base frame
+//   [ A, 2A)    fingertip change ds, metres: the step the replay commands now (a_r,t - a_r,t-1)
+//   [2A, 2A+2)  object centroid, normalised image coordinates (x / width, y / height)
+//   [2A+2, 2A+5) object motion: centroid translation x, y (normalised) and rotation term since the episode start
 // The learner z-scores it with running statistics (DrqV2Config::normalize_observations).
 //
 // Rewards arrive at the end of an episode (HuDOR compares the whole object trajectory with the
@@ -31,19 +32,23 @@
 
 namespace hudor::policy {
 
-inline constexpr Eigen::Index k_residual_obs_dim = 29;
+/// The observation's size for a robot with Tips fingertips (see the layout above).
+template <int Tips>
+inline constexpr int residual_obs_dim = 2 * fingertip_axes<Tips> + 5;
 
 /// The inputs of one residual-policy step (see the layout above).
-template <class Scalar>
+template <class Scalar, int Tips>
 struct ResidualObservation {
-  Eigen::Matrix<Scalar, 12, 1> fingertips = Eigen::Matrix<Scalar, 12, 1>::Zero();        ///< measured (FK), m
-  Eigen::Matrix<Scalar, 12, 1> fingertip_change = Eigen::Matrix<Scalar, 12, 1>::Zero();     ///< ds, m
-  Eigen::Matrix<Scalar, 2, 1> object_centroid = Eigen::Matrix<Scalar, 2, 1>::Zero();        ///< normalised px
-  Eigen::Matrix<Scalar, 3, 1> object_motion = Eigen::Matrix<Scalar, 3, 1>::Zero();          ///< trans x, y; rot
+  static constexpr int axes = fingertip_axes<Tips>;
+  using Tipwise = Eigen::Matrix<Scalar, axes, 1>;
+  Tipwise fingertips = Tipwise::Zero();                                                ///< measured (FK), m
+  Tipwise fingertip_change = Tipwise::Zero();                                          ///< ds, m
+  Eigen::Matrix<Scalar, 2, 1> object_centroid = Eigen::Matrix<Scalar, 2, 1>::Zero();  ///< normalised px
+  Eigen::Matrix<Scalar, 3, 1> object_motion = Eigen::Matrix<Scalar, 3, 1>::Zero();    ///< trans x, y; rot
 
-  /// The 29-value observation vector.
-  [[nodiscard]] Eigen::Matrix<Scalar, k_residual_obs_dim, 1> vector() const {
-    Eigen::Matrix<Scalar, k_residual_obs_dim, 1> v;
+  /// The observation vector (residual_obs_dim<Tips> values).
+  [[nodiscard]] Eigen::Matrix<Scalar, residual_obs_dim<Tips>, 1> vector() const {
+    Eigen::Matrix<Scalar, residual_obs_dim<Tips>, 1> v;
     v << fingertips, fingertip_change, object_centroid, object_motion;
     return v;
   }
@@ -55,11 +60,18 @@ enum class ResidualExploration {
   truncated_normal  ///< plain DrQ-v2: uniform while exploring, then the schedule's Gaussian noise
 };
 
+template <int Tips>
 struct ResidualPolicyConfig {
   /// The learner; obs_dim, action_dim and action_mask are set from this struct.
   DrqV2Config learner;
-  ExplorationMask exploration_mask = k_card_sliding.exploration_mask;
-  double residual_limit_m = k_card_sliding.residual_limit_m;  ///< per-axis bound of |a - a_r|, metres
+  /// The axes the residual acts on (default: every axis; a task's comes from its file,
+  /// experiment::policy_config).
+  ExplorationMask<Tips> exploration_mask = [] {
+    ExplorationMask<Tips> all{};
+    all.fill(true);
+    return all;
+  }();
+  double residual_limit_m = 0.01;  ///< per-axis bound of |a - a_r|, metres
   ResidualExploration exploration = ResidualExploration::scheduled_ou;
   double ou_theta = 0.15;
   double ou_dt = 0.01;
@@ -70,30 +82,27 @@ struct ResidualPolicyConfig {
   /// values drift towards reward / (1 - gamma); an episode of HuDOR replays a demonstration of
   /// fixed length and nothing follows its end, which terminal states.
   bool terminal_episode_end = false;
-
-  /// A configuration for one of the paper's tasks.
-  static ResidualPolicyConfig for_task(const TaskPreset& task) {
-    ResidualPolicyConfig c;
-    c.exploration_mask = task.exploration_mask;
-    c.residual_limit_m = task.residual_limit_m;
-    return c;
-  }
 };
 
-template <class Scalar = float>
+/// Tips: the robot's fingertips (RobotModel::num_tips); the residual has 3 Tips axes.
+template <class Scalar, int Tips>
 class ResidualPolicy {
  public:
-  using Vector12 = Eigen::Matrix<Scalar, 12, 1>;
+  static constexpr int axes = fingertip_axes<Tips>;
+  static constexpr int obs_dim = residual_obs_dim<Tips>;
+  using Config = ResidualPolicyConfig<Tips>;
+  using Observation = ResidualObservation<Scalar, Tips>;
+  using Residual = Eigen::Matrix<Scalar, axes, 1>;
 
-  explicit ResidualPolicy(const ResidualPolicyConfig& config)
+  explicit ResidualPolicy(const Config& config)
       : config_(validated(config)), learner_(learner_config(config_)), mask_(mask_vector<Scalar>(config_.exploration_mask)),
         ou_(config_.residual_limit_m, config_.learner.num_expl_steps, config_.ou_theta, config_.ou_dt, config_.ou_start),
-        episode_obs_(nn::Matrix<Scalar>::Zero(k_residual_obs_dim, config_.max_episode_steps + 1)),
-        episode_action_(nn::Matrix<Scalar>::Zero(12, config_.max_episode_steps)) {
+        episode_obs_(nn::Matrix<Scalar>::Zero(obs_dim, config_.max_episode_steps + 1)),
+        episode_action_(nn::Matrix<Scalar>::Zero(axes, config_.max_episode_steps)) {
     explore_rng_.reseed(config_.learner.seed * 0x9E3779B97F4A7C15ULL + 3 * 0xD1B54A32D192ED03ULL);
   }
 
-  [[nodiscard]] const ResidualPolicyConfig& config() const { return config_; }
+  [[nodiscard]] const Config& config() const { return config_; }
   [[nodiscard]] DrqV2<Scalar>& learner() { return learner_; }
   [[nodiscard]] const DrqV2<Scalar>& learner() const { return learner_; }
   /// Steps taken in the current episode.
@@ -106,10 +115,10 @@ class ResidualPolicy {
   /// Starts an episode: resets the OU process and the episode record.
   void begin_episode() { episode_step_ = 0; }
 
-  /// The residual (12, metres) for this step, mask * residual_limit * pi(obs), each within
+  /// The residual (3 Tips values, metres) for this step, mask * residual_limit * pi(obs), each within
   /// +-residual_limit_m: the caller commands a_r + residual. eval: the actor's mean, no
   /// exploration, nothing recorded. Throws PolicyError if the episode exceeds max_episode_steps.
-  const Vector12& act(const ResidualObservation<Scalar>& observation, bool eval = false) {
+  const Residual& act(const Observation& observation, bool eval = false) {
     const auto obs = observation.vector();
     const auto limit = static_cast<Scalar>(config_.residual_limit_m);
     if (eval) {
@@ -119,12 +128,12 @@ class ResidualPolicy {
         throw PolicyError("ResidualPolicy: episode longer than ResidualPolicyConfig.max_episode_steps = " +
                           std::to_string(config_.max_episode_steps));
       // The learner's counters lag by the unlearned steps of this episode.
-      const Vector12 pi = learner_.act(obs, false);
+      const Residual pi = learner_.act(obs, false);
       residual_ = limit * pi;
       if (config_.exploration == ResidualExploration::scheduled_ou)
         residual_ = ou_.explore(residual_, global_step(), episode_step_, explore_rng_);
     }
-    for (int i = 0; i < 12; ++i) {
+    for (int i = 0; i < axes; ++i) {
       Scalar r = residual_[i];
       if (mask_[i] == Scalar(0)) {
         r = 0;
@@ -143,14 +152,14 @@ class ResidualPolicy {
   }
 
   /// The last residual (metres), a - a_r.
-  [[nodiscard]] const Vector12& residual() const { return residual_; }
+  [[nodiscard]] const Residual& residual() const { return residual_; }
 
   /// Hands the recorded episode to the learner with one reward per step (rewards.size() must
   /// equal episode_step()); the learner runs its scheduled updates. final_observation follows
   /// the last action; terminal: do not bootstrap from it (HuDOR's episodes end on a time limit;
   /// ResidualPolicyConfig::terminal_episode_end makes every episode's end terminal).
   template <class Rewards>
-  void end_episode(const Rewards& rewards, const ResidualObservation<Scalar>& final_observation, bool terminal = false) {
+  void end_episode(const Rewards& rewards, const Observation& final_observation, bool terminal = false) {
     terminal = terminal || config_.terminal_episode_end;
     const auto n = static_cast<Eigen::Index>(rewards.size());
     if (n != episode_step_)
@@ -183,9 +192,9 @@ class ResidualPolicy {
       throw r.error(name + ".episode_step", "is " + std::to_string(steps) + ", outside [0, max_episode_steps]");
     nonfinite_ = r.value<std::int64_t>(name + ".nonfinite");
     nn::Matrix<Scalar> m;
-    r.matrix(name + ".episode_obs", m, k_residual_obs_dim, steps);
+    r.matrix(name + ".episode_obs", m, obs_dim, steps);
     episode_obs_.leftCols(steps) = m;
-    r.matrix(name + ".episode_action", m, 12, steps);
+    r.matrix(name + ".episode_action", m, axes, steps);
     episode_action_.leftCols(steps) = m;
     episode_step_ = steps;
     ou_.load(r, name + ".ou");
@@ -208,7 +217,7 @@ class ResidualPolicy {
   }
 
  private:
-  static ResidualPolicyConfig validated(const ResidualPolicyConfig& c) {
+  static Config validated(const Config& c) {
     if (!(c.residual_limit_m > 0) || !std::isfinite(c.residual_limit_m))
       throw PolicyError("ResidualPolicyConfig.residual_limit_m = " + std::to_string(c.residual_limit_m) + ": must be positive");
     if (c.max_episode_steps <= 0)
@@ -217,25 +226,25 @@ class ResidualPolicy {
       throw PolicyError("ResidualPolicyConfig.ou_theta / ou_dt must be positive");
     return c;
   }
-  static DrqV2Config learner_config(const ResidualPolicyConfig& c) {
+  static DrqV2Config learner_config(const Config& c) {
     DrqV2Config l = c.learner;
-    l.obs_dim = k_residual_obs_dim;
-    l.action_dim = 12;
-    l.action_mask.assign(12, 0.0);
-    for (std::size_t i = 0; i < 12; ++i) l.action_mask[i] = c.exploration_mask[i] ? 1.0 : 0.0;
+    l.obs_dim = obs_dim;
+    l.action_dim = axes;
+    l.action_mask.assign(axes, 0.0);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(axes); ++i) l.action_mask[i] = c.exploration_mask[i] ? 1.0 : 0.0;
     return l;
   }
 
-  ResidualPolicyConfig config_;
+  Config config_;
   DrqV2<Scalar> learner_;
-  Vector12 mask_;
-  ScheduledOuNoise<Scalar> ou_;
+  Residual mask_;
+  ScheduledOuNoise<Scalar, axes> ou_;
   Rng explore_rng_;
   nn::Matrix<Scalar> episode_obs_;     ///< observations 0..T of the current episode
   nn::Matrix<Scalar> episode_action_;  ///< normalised residuals (residual / limit) 0..T-1
   Eigen::Index episode_step_ = 0;
   std::int64_t nonfinite_ = 0;
-  Vector12 residual_ = Vector12::Zero();
+  Residual residual_ = Residual::Zero();
 };
 
 }  // namespace hudor::policy

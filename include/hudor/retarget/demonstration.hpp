@@ -27,14 +27,15 @@
 #include <Eigen/Geometry>
 
 #include "hudor/core/camera.hpp"
+#include "hudor/kinematics/hand.hpp"
 #include "hudor/retarget/calibration.hpp"
 #include "hudor/retarget/io_detail.hpp"
 
 namespace hudor::retarget {
 
-inline constexpr int k_num_fingertips = 4;
-/// The fingertips in the order of the Allegro hand's fingers 0..3.
-inline constexpr std::array<std::string_view, k_num_fingertips> k_fingertip_names{"index", "middle", "ring", "thumb"};
+/// The human's fingertips, as a demonstration records them (kinematics/hand.hpp).
+inline constexpr int k_num_fingertips = k_human_fingertips;
+inline constexpr const std::array<std::string_view, k_num_fingertips>& k_fingertip_names = k_human_fingertip_names;
 
 /// Fingertip samples in the headset frame.
 struct FingertipStream {

@@ -46,15 +46,35 @@ struct RetargetedDemonstration {
   std::vector<RetargetedFrame<Robot>> frames;
 };
 
-/// Throws RetargetError unless the model's tips are the four fingertips of the demonstration
-/// format, in its order (index, middle, ring, thumb; a tip name must contain the finger's name).
+/// Throws RetargetError unless the model's tips follow the human's fingertips consistently: each
+/// tip follows the fingertip HandTraits<Robot>::human_fingers names, and a tip whose name contains
+/// a finger's name (index, middle, ring, thumb) follows that finger. Which human fingertip a tip
+/// follows is checked at compile time (check_hand_traits).
 template <RobotModel Robot>
 void check_fingertip_order() {
-  static_assert(Robot::num_tips == k_num_fingertips, "the robot model needs four tips: index, middle, ring, thumb");
-  for (int f = 0; f < k_num_fingertips; ++f)
-    if (std::string_view(Robot::tip_names[f]).find(k_fingertip_names[f]) == std::string_view::npos)
-      throw RetargetError("robot model: tip " + std::to_string(f) + " is '" + std::string(Robot::tip_names[f]) +
-                          "', expected the " + std::string(k_fingertip_names[f]) + " fingertip");
+  check_hand_traits<Robot>();
+  for (int t = 0; t < Robot::num_tips; ++t) {
+    const std::string_view tip = Robot::tip_names[static_cast<std::size_t>(t)];
+    const int follows = HandTraits<Robot>::human_fingers[static_cast<std::size_t>(t)];
+    for (int f = 0; f < k_num_fingertips; ++f)
+      if (f != follows && tip.find(k_fingertip_names[static_cast<std::size_t>(f)]) != std::string_view::npos)
+        throw RetargetError("robot model: tip " + std::to_string(t) + " is '" + std::string(tip) + "' but follows the human's " +
+                            std::string(k_fingertip_names[static_cast<std::size_t>(follows)]) + " fingertip (HandTraits::human_fingers)");
+  }
+}
+
+/// The robot's fingertips (3 x num_tips) from the human's four (stacked by fingertip,
+/// 3 * k_num_fingertips): tip t takes fingertip HandTraits<Robot>::human_fingers[t]. For a
+/// demonstration's positions (the replay's targets) and a task's per-finger axes (its exploration mask).
+template <RobotModel Robot, class Derived>
+[[nodiscard]] TipPositions<Robot> robot_tips_from_human(const Eigen::MatrixBase<Derived>& human) {
+  check_hand_traits<Robot>();
+  static_assert(Derived::RowsAtCompileTime == 3 * k_num_fingertips || Derived::RowsAtCompileTime == Eigen::Dynamic);
+  eigen_assert(human.rows() == 3 * k_num_fingertips && human.cols() == 1);
+  TipPositions<Robot> out;
+  for (int t = 0; t < Robot::num_tips; ++t)
+    out.col(t) = human.template segment<3>(3 * HandTraits<Robot>::human_fingers[static_cast<std::size_t>(t)]);
+  return out;
 }
 
 /// Retargets `demo` with `calibration` (e.g. a file given on the command line, or
@@ -71,7 +91,7 @@ RetargetedDemonstration<Robot> retarget_demonstration(const Demonstration& demo,
   trajectory.time_s = out.aligned.time_s;
   trajectory.targets.resize(out.aligned.time_s.size());
   for (std::size_t k = 0; k < trajectory.targets.size(); ++k)
-    trajectory.targets[k] = out.aligned.fingertip_m.col(static_cast<Eigen::Index>(k)).reshaped(3, k_num_fingertips);
+    trajectory.targets[k] = robot_tips_from_human<Robot>(out.aligned.fingertip_m.col(static_cast<Eigen::Index>(k)));
   const Configuration<Robot> start =
       cold_start<Robot>(trajectory.targets.front(), DampedLeastSquaresOptions<Robot>().rest, options.first_step_restarts);
   out.frames = retarget_trajectory(solver, trajectory, start, options.trajectory);

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -36,7 +37,8 @@ namespace hudor::retarget {
 struct TableClearanceOptions {
   double margin_m = 0.005;         ///< the distance every non-exempt hand link keeps from the table
   bool exempt_fingertips = true;   ///< the tips' rigid bodies are not checked (see the file comment)
-  std::string palm_link = "allegro_palm";  ///< the hand's palm (collision::SelfCollisionOptions::palm_link)
+  /// The hand's palm (collision::SelfCollisionOptions::palm_link); unset: the model's (HandTraits).
+  std::optional<std::string> palm_link;
 };
 
 template <class Robot, int MaxRows = 8>
@@ -93,8 +95,8 @@ class TableClearanceIk {
   }
 
   static collision::SelfCollisionOptions collision_options(const collision::Table& table, const TableClearanceOptions& options) {
-    collision::SelfCollisionOptions o;
-    o.palm_link = options.palm_link;
+    collision::SelfCollisionOptions o = collision::SelfCollisionOptions::for_robot<Robot>();
+    if (options.palm_link) o.palm_link = *options.palm_link;
     o.table = table;
     o.check = {false, false, false, false, true};  // hand-table only
     if (options.exempt_fingertips)

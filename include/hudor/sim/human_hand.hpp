@@ -18,12 +18,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hudor/kinematics/hand.hpp"
 #include "hudor/sim/error.hpp"
 #include "hudor/sim/scene.hpp"
 
 namespace hudor::sim {
 
-inline constexpr int k_human_fingers = 4;
+inline constexpr int k_human_fingers = k_human_fingertips;  // kinematics/hand.hpp
 inline constexpr std::array<const char*, k_human_fingers> k_human_finger_names{"index", "middle", "ring", "thumb"};
 
 /// Sizes (adult hand, fingertip pad as a sphere) and colour.

@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 #include "hudor/env/environment.hpp"
+#include "hudor/kinematics/hand.hpp"
 #include "hudor/sim/offscreen_renderer.hpp"
 #include "hudor/sim/scene.hpp"
 
@@ -25,10 +27,9 @@ struct ActuatorGains {
   double error_at_effort_rad = 0.05;
   double armature_per_effort_s2 = 0.002;  // kg m^2 per N m
   /// Joints whose name starts with a prefix get at most this effort (N m) instead of the model's.
-  /// The default caps the Allegro's joints near the real hand's stall torque (about 0.7 N m per
-  /// joint, Wonik's v4 specification), not robots/'s 15 N m, which would let a position target
-  /// pressed into an object push with hundreds of newtons.
-  std::vector<std::pair<std::string, double>> effort_caps{{"allegro_joint_", 0.7}};
+  /// Unset: the model's hand's caps (HandTraits::effort_caps; the Allegro's joints near the real
+  /// hand's stall torque, robots/hand_traits.hpp).
+  std::optional<std::vector<std::pair<std::string, double>>> effort_caps;
 };
 
 struct MujocoEnvOptions {
@@ -41,11 +42,15 @@ struct MujocoEnvOptions {
 /// One actuator per joint of Robot, sized by gains.
 template <RobotModel Robot>
 [[nodiscard]] std::vector<ActuatorSpec> actuators_for(const ActuatorGains& gains) {
+  std::vector<std::pair<std::string, double>> caps;
+  if (gains.effort_caps) caps = *gains.effort_caps;
+  else
+    for (const EffortCap& c : HandTraits<Robot>::effort_caps) caps.emplace_back(std::string(c.joint_prefix), c.effort_limit);
   std::vector<ActuatorSpec> out;
   for (int i = 0; i < Robot::dof; ++i) {
     double effort = Robot::effort_limits[static_cast<std::size_t>(i)];
     const std::string_view joint = Robot::joint_names[static_cast<std::size_t>(i)];
-    for (const auto& [prefix, cap] : gains.effort_caps)
+    for (const auto& [prefix, cap] : caps)
       if (joint.substr(0, prefix.size()) == prefix) effort = std::min(effort, cap);
     out.push_back({std::string(Robot::joint_names[static_cast<std::size_t>(i)]), effort / gains.error_at_effort_rad, effort,
                    effort * gains.armature_per_effort_s2});
