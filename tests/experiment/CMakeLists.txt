@@ -8,3 +8,8 @@ endif()
 if(HUDOR_SCENE_TESTS)
   hudor_add_test(hudor_experiment_sim_tests SOURCES test_human_demo.cpp LIBS ${hudor_scene_libs})
 endif()
+
+# The loop on a second robot: the JACO2 with its own three-finger gripper on paper sliding.
+if(HUDOR_SCENE_TESTS)
+  hudor_add_test(hudor_gripper_loop_tests SOURCES test_gripper_loop.cpp LIBS ${hudor_scene_libs})
+endif()

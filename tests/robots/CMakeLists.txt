@@ -22,3 +22,6 @@ if(TARGET hudor::collision AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/robots
   hudor_add_test(test_gripper_collision SOURCES test_gripper_collision.cpp LIBS hudor::collision)
   target_include_directories(test_gripper_collision PRIVATE ${PROJECT_SOURCE_DIR}/tests/ik)
 endif()
+if(TARGET hudor::collision AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/robots/kinova_j2n6s300_gripper.hpp)
+  hudor_add_test(test_hand_traits SOURCES test_hand_traits.cpp LIBS hudor::collision)
+endif()
