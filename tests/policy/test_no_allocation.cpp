@@ -1,6 +1,7 @@
 // The hot paths allocate nothing after construction: Mlp forward / backward, DrqV2::act(),
 // DrqV2::observe() with its updates, DrqV2::update() and ResidualPolicy::act().
-// Two independent detectors: a replaced global operator new that counts calls, and Eigen's
+// Two independent detectors: a replaced global operator new that counts calls
+// (tests/support/allocation_counter.hpp; not under AddressSanitizer, which owns operator new), and Eigen's
 // EIGEN_RUNTIME_NO_MALLOC check (its malloc goes through std::malloc, not operator new), routed
 // to a counter by defining eigen_assert before Eigen is included (active in Release as well).
 
@@ -9,7 +10,6 @@
 #include <new>
 
 namespace {
-std::atomic<long> g_news{0};
 int* volatile g_escape = nullptr;
 std::atomic<long> g_eigen_failures{0};
 }  // namespace
@@ -24,17 +24,7 @@ std::atomic<long> g_eigen_failures{0};
 
 #include "hudor/policy/policy.hpp"
 #include "reference_tasks.hpp"
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "allocation_counter.hpp"  // the counting operator new (not under AddressSanitizer)
 
 using namespace hudor::policy;
 
@@ -43,12 +33,16 @@ namespace {
 // Counts both kinds of allocation while f runs.
 template <class F>
 std::pair<long, long> allocations_during(F&& f) {
-  const long news = g_news.load();
   const long eigen = g_eigen_failures.load();
+  long news = 0;
   Eigen::internal::set_is_malloc_allowed(false);
-  f();
+#ifdef HUDOR_COUNT_ALLOCATIONS
+  news = hudor::test::allocations::during(f);
+#else
+  f();  // AddressSanitizer owns operator new: only Eigen's detector counts
+#endif
   Eigen::internal::set_is_malloc_allowed(true);
-  return {g_news.load() - news, g_eigen_failures.load() - eigen};
+  return {news, g_eigen_failures.load() - eigen};
 }
 
 DrqV2Config config(Eigen::Index hidden, Eigen::Index batch) {
@@ -71,7 +65,9 @@ TEST_CASE("the detectors see an allocation", "[policy][allocation]") {
     g_escape = new int(3);  // through a volatile, so the pair cannot be elided
     delete g_escape;
   });
+#ifdef HUDOR_COUNT_ALLOCATIONS
   CHECK(news == 1);
+#endif
   CHECK(eigen >= 1);
 }
 
