@@ -21,7 +21,16 @@ Eigen::Matrix<double, 12, 1> human_tips() {
   return h;
 }
 
+// The JACO + Allegro with its index and middle fingers swapped in the finger map: its tip
+// "index_tip" would follow the human's middle finger.
+struct SwappedAllegro : JacoAllegro {};
+
 }  // namespace
+
+template <>
+struct hudor::HandTraits<SwappedAllegro> : hudor::HandTraits<JacoAllegro> {
+  static constexpr std::array<int, 4> human_fingers{1, 0, 2, 3};
+};
 
 static_assert(hudor::follows_human_fingers<JacoAllegro>() && hudor::follows_human_fingers<KinovaJ2n6s300Gripper>());
 static_assert(!hudor::follows_human_fingers<hudor::robots::KinovaJ2n6s300>());  // the arm alone: no fingers
@@ -30,6 +39,11 @@ TEST_CASE("the JACO + Allegro's tips are the human's four fingertips in order") 
   const auto tips = rt::robot_tips_from_human<JacoAllegro>(human_tips());
   CHECK(tips == human_tips().reshaped(3, 4));
   CHECK_NOTHROW(rt::check_fingertip_order<JacoAllegro>());  // index_tip .. thumb_tip follow index .. thumb
+}
+
+TEST_CASE("a tip named after one finger that follows another is refused, naming the tip and the finger") {
+  CHECK_THROWS_WITH(rt::check_fingertip_order<SwappedAllegro>(),
+                    Catch::Contains("tip 0 is 'index_tip'") && Catch::Contains("follows the human's middle fingertip"));
 }
 
 TEST_CASE("the gripper's finger 1 follows the thumb, fingers 2 and 3 the index and the middle finger") {
