@@ -10,8 +10,9 @@
 // of the task, e.g. bread reached / picked / held), or with --json one object a row:
 //   {"task", "method", "episodes_trained", "evaluations", "successes", "measure_mean", "measure_std",
 //    "stages": [{"name", "reached"}], ...}
-// --out DIR also writes eval.csv (one row per method and configuration); --json-out FILE writes the
-// JSON rows to FILE beside the table. Existing outputs are replaced only with --force; they are
+// --out DIR also writes eval.csv (one row per method and configuration) and steps.csv (every step of
+// every episode: the object's ground-truth motion, the residual, the measured fingertips);
+// --json-out FILE writes the JSON rows to FILE beside the table. Existing outputs are replaced only with --force; they are
 // written when every episode has run (a signal stops it and writes nothing).
 
 #include <iomanip>

@@ -3,6 +3,8 @@
 // resumed that repeats the straight run exactly, the evaluation table as JSON rows, and the
 // refusal of bad arguments and of runs that do not match.
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -178,6 +180,38 @@ TEST_CASE("hudor-eval prints one JSON row per method with the protocol's fields"
     CHECK(row.at("measure_std").get<double>() >= 0.0);
   }
   CHECK(csv_rows(f.scratch / "eval" / "eval.csv").size() == 5);  // header + 2 methods x 2 configurations
+
+  // steps.csv: every step of every episode, the residual within the task's limit and on its mask only.
+  const auto steps = csv_rows(f.scratch / "eval" / "steps.csv");
+  REQUIRE(steps.size() > 1);
+  const std::vector<std::string>& header = steps[0];
+  REQUIRE(header.size() == 9 + 2 * 12);
+  CHECK(header[4] == "object_dx_m");
+  CHECK(header[9] == "residual_index_tip_x_m");
+  CHECK(header[9 + 12] == "measured_index_tip_x_m");
+  std::ifstream task_file(fs::path(HUDOR_SOURCE_DIR) / "tasks" / "paper_sliding.json");
+  const nlohmann::json task = nlohmann::json::parse(task_file);
+  const double limit = task.at("exploration").at("residual_limit_m").get<double>();
+  const std::vector<int> mask = task.at("exploration").at("offset_mask").get<std::vector<int>>();
+  std::size_t replay_rows = 0, hudor_rows = 0;
+  double largest = 0;
+  for (std::size_t row = 1; row < steps.size(); ++row) {
+    const std::vector<std::string>& cells = steps[row];
+    REQUIRE(cells.size() == header.size());
+    CHECK(cells[0] == "paper_sliding");
+    const bool replay = cells[1] == "replay";
+    (replay ? replay_rows : hudor_rows) += 1;
+    for (std::size_t a = 0; a < 12; ++a) {
+      const double r = std::stod(cells[9 + a]);
+      CHECK(std::abs(r) <= limit + 1e-9);
+      if (replay || mask[a] == 0 || cells[3] == "0") CHECK(r == 0.0);
+      largest = std::max(largest, std::abs(r));
+    }
+    for (std::size_t c = 4; c < header.size(); ++c) CHECK(std::isfinite(std::stod(cells[c])));
+  }
+  CHECK(replay_rows == hudor_rows);  // the same starts, the same steps
+  CHECK(replay_rows % 2 == 0);       // 2 configurations of T steps each
+  CHECK(largest > 0.0);              // the policy's residual is in it
 }
 
 TEST_CASE("resuming a run with other settings is refused naming the setting") {

@@ -6,8 +6,8 @@
 // last). Everything that
 // can be refused is refused before the first episode: an output that exists (unless --force), a run
 // folder that is missing or whose run.json names another reward, task or demonstration, a checkpoint
-// that does not load. The outputs (eval.csv, the JSON rows) are written atomically at the end; a
-// signal stops the evaluation between two episodes and writes nothing.
+// that does not load. The outputs (eval.csv, steps.csv, the JSON rows) are written atomically at the
+// end; a signal stops the evaluation between two episodes and writes nothing.
 
 #include <algorithm>
 #include <chrono>
@@ -42,7 +42,7 @@ struct EvaluationRequest {
   int configs = 10;                               ///< object starts per method
   double area_scale = 1.0;                        ///< the task's area scaled about its centre
   bool offset = true;                             ///< the detected object's offset applied
-  std::optional<std::filesystem::path> out_dir;   ///< eval.csv goes here
+  std::optional<std::filesystem::path> out_dir;   ///< eval.csv and steps.csv go here
   std::optional<std::filesystem::path> json_out;  ///< the JSON rows go here
   bool force = false;                             ///< replace existing outputs
   std::string checkpoint = "best";                ///< "best" (best_checkpoint.bin) or "last" (checkpoint.bin)
@@ -60,12 +60,54 @@ struct MethodResult {
   std::vector<std::string> stage_names;  ///< the task's stages (Table III), in order
   std::vector<int> stage_counts;         ///< starts that reached each stage
   std::vector<std::string> stages_reached;  ///< per start: the stages reached, "+"-joined
+  std::string steps_header;  ///< steps.csv's header (step_csv_header), set when an output folder is asked for
+  std::string steps_rows;    ///< steps.csv's rows of this method's episodes (step_csv_rows)
 };
 
-/// The output files of a request (eval.csv and the JSON rows file, those asked for).
+/// steps.csv's header: what each episode did step by step. The object's displacement from its start
+/// (world frame, m) and its articulation (rad), the simulator's ground truth; the hand's contacts
+/// with it; the residual of each fingertip axis (robot base frame, m; 0 at step 0, the first
+/// configuration, and for the replay); the fingertips measured after the step (FK of the measured
+/// joints, robot base frame, m).
+template <RobotModel Robot>
+[[nodiscard]] std::string step_csv_header() {
+  std::string h = "task,method,config,step,object_dx_m,object_dy_m,object_dz_m,object_joint_rad,hand_contacts";
+  for (const char* what : {"residual", "measured"})
+    for (int i = 0; i < Robot::num_tips; ++i)
+      for (const char* axis : {"x", "y", "z"}) h += std::string(",") + what + "_" + std::string(Robot::tip_names[static_cast<std::size_t>(i)]) + "_" + axis + "_m";
+  return h + "\n";
+}
+
+/// steps.csv's rows of one episode: one per step k = 0 .. T-1 (the state after step k's command).
+template <RobotModel Robot>
+[[nodiscard]] std::string step_csv_rows(const std::string& task, const std::string& method, int config, const SimEpisode<Robot>& episode) {
+  std::ostringstream csv;
+  csv << std::setprecision(6);
+  const auto& r = episode.rollout;
+  const Eigen::Index steps = r.measured_tips_m.cols();
+  if (episode.trace.size() != static_cast<std::size_t>(steps))
+    throw ExperimentError(task + "/" + method + ": configuration " + std::to_string(config) + ": " + std::to_string(episode.trace.size()) +
+                          " simulator states for " + std::to_string(steps) + " steps");
+  const Eigen::Vector3d start = episode.trace.front().object_pose.translation();
+  for (Eigen::Index k = 0; k < steps; ++k) {
+    const sim::TaskState& s = episode.trace[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d d = s.object_pose.translation() - start;
+    csv << task << ',' << method << ',' << config << ',' << k << ',' << d.x() << ',' << d.y() << ',' << d.z() << ',' << s.joint_rad << ','
+        << s.hand_contacts;
+    for (Eigen::Index i = 0; i < r.residual_m.rows(); ++i) csv << ',' << (k == 0 ? 0.0 : r.residual_m(i, k - 1));
+    for (Eigen::Index i = 0; i < r.measured_tips_m.rows(); ++i) csv << ',' << r.measured_tips_m(i, k);
+    csv << '\n';
+  }
+  return csv.str();
+}
+
+/// The output files of a request (eval.csv, steps.csv and the JSON rows file, those asked for).
 [[nodiscard]] inline std::vector<std::filesystem::path> evaluation_outputs(const EvaluationRequest& request) {
   std::vector<std::filesystem::path> files;
-  if (request.out_dir) files.push_back(*request.out_dir / "eval.csv");
+  if (request.out_dir) {
+    files.push_back(*request.out_dir / "eval.csv");
+    files.push_back(*request.out_dir / "steps.csv");
+  }
   if (request.json_out) files.push_back(*request.json_out);
   return files;
 }
@@ -215,6 +257,10 @@ template <RobotModel Robot>
         reached += (reached.empty() ? "" : "+") + episode.result.stages[k].name;
       }
       r.stages_reached.push_back(reached);
+      if (request.out_dir) {
+        if (r.steps_header.empty()) r.steps_header = step_csv_header<Robot>();
+        r.steps_rows += step_csv_rows(task, r.method, i, episode);
+      }
       ++played;
       const double elapsed = pipeline::seconds_since(start);
       if (played == 1 && total > 1)
@@ -231,12 +277,15 @@ template <RobotModel Robot>
   return results;
 }
 
-/// Writes eval.csv and the JSON rows (those asked for), each atomically.
+/// Writes eval.csv, steps.csv and the JSON rows (those asked for), each atomically.
 inline void write_evaluation_outputs(const EvaluationRequest& request, const std::string& task, const std::vector<MethodResult>& results,
                                      const std::vector<nlohmann::json>& rows) {
   if (request.out_dir) {
     create_folder<ExperimentError>(*request.out_dir, "--out");
     write_file_atomically<ExperimentError>(*request.out_dir / "eval.csv", evaluation_csv(task, results));
+    std::string steps = results.empty() ? std::string() : results.front().steps_header;
+    for (const MethodResult& r : results) steps += r.steps_rows;
+    write_file_atomically<ExperimentError>(*request.out_dir / "steps.csv", steps);
   }
   if (request.json_out) {
     std::string text;
