@@ -12,8 +12,8 @@
 //    "stages": [{"name", "reached"}], ...}
 // --out DIR also writes eval.csv (one row per method and configuration) and steps.csv (every step of
 // every episode: the object's ground-truth motion, the residual, the measured fingertips);
-// --json-out FILE writes the JSON rows to FILE beside the table. Existing outputs are replaced only with --force; they are
-// written when every episode has run (a signal stops it and writes nothing).
+// --json-out FILE writes the JSON rows to FILE beside the table. Existing outputs are replaced only
+// with --force; they are written when every episode has run (a signal stops it and writes nothing).
 
 #include <iomanip>
 #include <iostream>
@@ -79,7 +79,7 @@ int run(int argc, char** argv) {
   const std::string unit = session.description().success_unit;
   std::vector<nlohmann::json> rows;
   for (const ex::MethodResult& r : *results) rows.push_back(ex::summary_row(task, unit, r, request.area_scale, request.offset, request.checkpoint));
-  ex::write_evaluation_outputs(request, task, *results, rows);
+  ex::write_evaluation_outputs<Robot>(request, task, *results, rows);
   if (json) {
     for (const nlohmann::json& row : rows) std::cout << row.dump() << "\n";
     return ex::ExitStatus::ok;

@@ -60,8 +60,7 @@ struct MethodResult {
   std::vector<std::string> stage_names;  ///< the task's stages (Table III), in order
   std::vector<int> stage_counts;         ///< starts that reached each stage
   std::vector<std::string> stages_reached;  ///< per start: the stages reached, "+"-joined
-  std::string steps_header;  ///< steps.csv's header (step_csv_header), set when an output folder is asked for
-  std::string steps_rows;    ///< steps.csv's rows of this method's episodes (step_csv_rows)
+  std::string steps_rows;  ///< steps.csv's rows of this method's episodes (step_csv_rows), when --out is asked for
 };
 
 /// steps.csv's header: what each episode did step by step. The object's displacement from its start
@@ -257,10 +256,7 @@ template <RobotModel Robot>
         reached += (reached.empty() ? "" : "+") + episode.result.stages[k].name;
       }
       r.stages_reached.push_back(reached);
-      if (request.out_dir) {
-        if (r.steps_header.empty()) r.steps_header = step_csv_header<Robot>();
-        r.steps_rows += step_csv_rows(task, r.method, i, episode);
-      }
+      if (request.out_dir) r.steps_rows += step_csv_rows(task, r.method, i, episode);
       ++played;
       const double elapsed = pipeline::seconds_since(start);
       if (played == 1 && total > 1)
@@ -278,12 +274,13 @@ template <RobotModel Robot>
 }
 
 /// Writes eval.csv, steps.csv and the JSON rows (those asked for), each atomically.
-inline void write_evaluation_outputs(const EvaluationRequest& request, const std::string& task, const std::vector<MethodResult>& results,
+template <RobotModel Robot>
+void write_evaluation_outputs(const EvaluationRequest& request, const std::string& task, const std::vector<MethodResult>& results,
                                      const std::vector<nlohmann::json>& rows) {
   if (request.out_dir) {
     create_folder<ExperimentError>(*request.out_dir, "--out");
     write_file_atomically<ExperimentError>(*request.out_dir / "eval.csv", evaluation_csv(task, results));
-    std::string steps = results.empty() ? std::string() : results.front().steps_header;
+    std::string steps = step_csv_header<Robot>();
     for (const MethodResult& r : results) steps += r.steps_rows;
     write_file_atomically<ExperimentError>(*request.out_dir / "steps.csv", steps);
   }
