@@ -424,6 +424,122 @@ TEST_CASE("an episode's end bootstraps (the reference's) or, with terminal_episo
   }
 }
 
+TEST_CASE("an action repeat holds each decision and stores one transition per decision", "[policy][residual]") {
+  ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_card_sliding);
+  config.learner.num_expl_steps = 0;
+  config.learner.num_seed_steps = 1000;  // no updates: only the stored transitions matter
+  config.action_repeat = 3;
+  config.terminal_episode_end = true;
+  ResidualPolicy<float, 4> policy(config);
+  Rng rng(7);
+  const auto observation = [&] {
+    ResidualObservation<float, 4> o;
+    for (int i = 0; i < 12; ++i) o.fingertips[i] = static_cast<float>(rng.normal());
+    o.object_centroid << static_cast<float>(rng.uniform()), static_cast<float>(rng.uniform());
+    return o;
+  };
+  // 7 steps: decisions at steps 0, 3 and 6, each held until the next.
+  policy.begin_episode();
+  std::vector<ResidualObservation<float, 4>> seen;
+  std::vector<Eigen::Matrix<float, 12, 1>> residuals;
+  for (int t = 0; t < 7; ++t) {
+    seen.push_back(observation());
+    residuals.push_back(policy.act(seen.back()));
+    CHECK(policy.episode_step() == t + 1);
+    CHECK(policy.episode_decisions() == t / 3 + 1);
+  }
+  for (const int t : {1, 2}) CHECK(residuals[static_cast<std::size_t>(t)] == residuals[0]);
+  for (const int t : {4, 5}) CHECK(residuals[static_cast<std::size_t>(t)] == residuals[3]);
+  CHECK(residuals[3] != residuals[0]);  // exploration draws anew at a decision
+  CHECK(policy.global_step() == 3);
+  const ResidualObservation<float, 4> final_obs = observation();
+  policy.end_episode(std::vector<double>{-1, -2, -3, -4, -5, -6, -7}, final_obs);
+  const auto& replay = policy.learner().replay();
+  REQUIRE(replay.num_sampleable() == 3);
+  CHECK(policy.learner().step() == 3);
+  // Each decision's reward is the sum over the steps it was held; the n-step return (3) of the
+  // first decision sums the three decisions' rewards with gamma per decision and stops at the end.
+  const double g = config.learner.gamma;
+  CHECK(replay.nstep_return(2).reward == Approx(-7.0));
+  CHECK(replay.nstep_return(1).reward == Approx(-15.0 + g * -7.0));
+  CHECK(replay.nstep_return(0).reward == Approx(-6.0 + g * -15.0 + g * g * -7.0));
+  CHECK(replay.nstep_return(0).discount == 0.0);
+
+  // Evaluation holds the mean action in the same way, restarted by begin_episode().
+  policy.begin_episode();
+  const ResidualObservation<float, 4> first = observation();
+  const Eigen::Matrix<float, 12, 1> a0 = policy.act(first, true);
+  const Eigen::Array<float, 12, 1> mask = mask_vector<float>(config.exploration_mask).array();
+  const float limit = static_cast<float>(config.residual_limit_m);
+  const Eigen::Matrix<float, 12, 1> pi0 = policy.learner().policy_mean(first.vector());
+  CHECK((a0.array() - mask * limit * pi0.array()).abs().maxCoeff() == 0.0f);
+  CHECK(policy.act(observation(), true) == a0);
+  CHECK(policy.act(observation(), true) == a0);
+  const ResidualObservation<float, 4> fourth = observation();
+  const Eigen::Matrix<float, 12, 1> a3 = policy.act(fourth, true);
+  const Eigen::Matrix<float, 12, 1> pi3 = policy.learner().policy_mean(fourth.vector());
+  CHECK((a3.array() - mask * limit * pi3.array()).abs().maxCoeff() == 0.0f);
+  CHECK(policy.episode_step() == 0);  // evaluation records nothing
+
+  // A checkpoint between two decisions is refused on load (the held residual is not stored).
+  policy.begin_episode();
+  static_cast<void>(policy.act(observation()));
+  const auto path = temp_path("action_repeat_mid.ckpt");
+  policy.save_checkpoint(path);
+  ResidualPolicy<float, 4> other(config);
+  CHECK_THROWS_WITH(other.load_checkpoint(path), Catch::Contains("between two decisions of action_repeat 3"));
+  config.action_repeat = 0;
+  CHECK_THROWS_WITH((ResidualPolicy<float, 4>{config}), Catch::Contains("action_repeat = 0"));
+}
+
+TEST_CASE("shared axes: one learned residual per axis, commanded on every explored fingertip", "[policy][residual]") {
+  ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_card_sliding);
+  // x and z of every fingertip but the index's x (index, middle, ring, thumb x xyz).
+  config.exploration_mask = {false, false, true, true, false, true, true, false, true, true, false, true};
+  config.shared_axes = true;
+  config.learner.num_seed_steps = 1000;  // no updates: only the stored transitions matter
+  for (const std::int64_t explore : {std::int64_t{1000}, std::int64_t{0}}) {  // the OU phase, then the policy's
+    config.learner.num_expl_steps = explore;
+    ResidualPolicy<float, 4> policy(config);
+    CHECK(policy.learner().config().action_dim == 3);
+    CHECK(policy.learner().config().action_mask == std::vector<double>{1.0, 0.0, 1.0});
+    Rng rng(11);
+    ResidualObservation<float, 4> o;
+    policy.begin_episode();
+    std::vector<Eigen::Matrix<float, 12, 1>> residuals;
+    for (int t = 0; t < 5; ++t) {
+      for (int i = 0; i < 12; ++i) o.fingertips[i] = static_cast<float>(rng.normal());
+      residuals.push_back(policy.act(o));
+    }
+    policy.end_episode(std::vector<double>(5, -1.0), o);
+    const float limit = static_cast<float>(config.residual_limit_m);
+    const auto& replay = policy.learner().replay();
+    REQUIRE(replay.num_sampleable() == 5);
+    for (int t = 0; t < 5; ++t) {
+      const Eigen::Matrix<float, 12, 1>& r = residuals[static_cast<std::size_t>(t)];
+      INFO("explore " << explore << " step " << t);
+      CHECK(r[0] == 0.0f);  // the index's x is not explored
+      for (const int i : {3, 6, 9}) CHECK(r[i] == r[3]);
+      for (const int i : {2, 5, 8, 11}) CHECK(r[i] == r[2]);
+      for (const int i : {1, 4, 7, 10}) CHECK(r[i] == 0.0f);
+      CHECK(r[3] != 0.0f);
+      CHECK(std::abs(r[3]) <= limit);
+      // The learner stored the shared action: x, y, z in [-1, 1].
+      const auto a = replay.action(t);
+      REQUIRE(a.size() == 3);
+      CHECK(a[0] == Approx(r[3] / limit));
+      CHECK(a[1] == 0.0f);
+      CHECK(a[2] == Approx(r[2] / limit));
+    }
+    // Evaluation expands the actor's mean in the same way.
+    const Eigen::Matrix<float, 12, 1> e = policy.act(o, true);
+    const Eigen::VectorXf pi = policy.learner().policy_mean(o.vector());
+    for (const int i : {3, 6, 9}) CHECK(e[i] == limit * pi[0]);
+    for (const int i : {2, 5, 8, 11}) CHECK(e[i] == limit * pi[2]);
+    CHECK(e[0] == 0.0f);
+  }
+}
+
 TEST_CASE("invalid configurations are rejected naming the field", "[policy][drqv2]") {
   const auto message = [](DrqV2Config c) {
     try {

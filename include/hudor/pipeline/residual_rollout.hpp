@@ -186,7 +186,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
     obs.object_motion = observer.motion();
     return obs;
   };
-  if (policy != nullptr && mode == ResidualMode::explore) policy->begin_episode();
+  if (policy != nullptr && mode != ResidualMode::replay) policy->begin_episode();
   Configuration<Robot> q_prev = safety.hold_target();
   for (int t = 1; t < steps; ++t) {
     const policy::ResidualObservation<float, Robot::num_tips> obs = observation(t);

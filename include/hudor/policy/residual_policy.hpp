@@ -17,6 +17,8 @@
 // Rewards arrive at the end of an episode (HuDOR compares the whole object trajectory with the
 // human's), so act() records the episode and end_episode(rewards) hands it to the learner.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -82,6 +84,15 @@ struct ResidualPolicyConfig {
   /// values drift towards reward / (1 - gamma); an episode of HuDOR replays a demonstration of
   /// fixed length and nothing follows its end, which terminal states.
   bool terminal_episode_end = false;
+  /// Control steps each policy decision is held for (DrQ-v2's action repeat; the reference's: 1).
+  /// The residual is chosen at episode steps 0, k, 2k, .. and commanded unchanged in between; the
+  /// learner sees one transition per decision, its reward the sum of the held steps' rewards, so
+  /// that a return spans k times fewer decisions. The exploration's schedule counts decisions.
+  int action_repeat = 1;
+  /// One residual per axis (x, y, z) for every explored fingertip instead of one per fingertip axis
+  /// (the reference's): the actor has 3 outputs, each commanded on that axis of every fingertip the
+  /// mask explores it on. For an error common to the fingertips (a tracking depth bias).
+  bool shared_axes = false;
 };
 
 /// Tips: the robot's fingertips (RobotModel::num_tips); the residual has 3 Tips axes.
@@ -98,7 +109,7 @@ class ResidualPolicy {
       : config_(validated(config)), learner_(learner_config(config_)), mask_(mask_vector<Scalar>(config_.exploration_mask)),
         ou_(config_.residual_limit_m, config_.learner.num_expl_steps, config_.ou_theta, config_.ou_dt, config_.ou_start),
         episode_obs_(nn::Matrix<Scalar>::Zero(obs_dim, config_.max_episode_steps + 1)),
-        episode_action_(nn::Matrix<Scalar>::Zero(axes, config_.max_episode_steps)) {
+        episode_action_(nn::Matrix<Scalar>::Zero(action_dim(), config_.max_episode_steps)) {
     explore_rng_.reseed(config_.learner.seed * 0x9E3779B97F4A7C15ULL + 3 * 0xD1B54A32D192ED03ULL);
   }
 
@@ -107,31 +118,50 @@ class ResidualPolicy {
   [[nodiscard]] const DrqV2<Scalar>& learner() const { return learner_; }
   /// Steps taken in the current episode.
   [[nodiscard]] Eigen::Index episode_step() const { return episode_step_; }
-  /// The global step: transitions learned from plus those of the current episode.
-  [[nodiscard]] std::int64_t global_step() const { return learner_.step() + episode_step_; }
+  /// Decisions taken in the current episode (steps / action_repeat, rounded up).
+  [[nodiscard]] Eigen::Index episode_decisions() const { return decisions(episode_step_); }
+  /// The global step: transitions learned from plus the decisions of the current episode.
+  [[nodiscard]] std::int64_t global_step() const { return learner_.step() + episode_decisions(); }
   /// Residuals the actor returned as NaN or infinite and that were replaced by zero.
   [[nodiscard]] std::int64_t nonfinite_residuals() const { return nonfinite_; }
 
-  /// Starts an episode: resets the OU process and the episode record.
-  void begin_episode() { episode_step_ = 0; }
+  /// Starts an episode: the OU process restarts and the episode record empties at the next act(),
+  /// which decides anew. Call it before the first act() of every episode, in evaluation too (the
+  /// action repeat counts the episode's steps).
+  void begin_episode() {
+    episode_step_ = 0;
+    eval_step_ = 0;
+  }
 
   /// The residual (3 Tips values, metres) for this step, mask * residual_limit * pi(obs), each within
   /// +-residual_limit_m: the caller commands a_r + residual. eval: the actor's mean, no
   /// exploration, nothing recorded. Throws PolicyError if the episode exceeds max_episode_steps.
   const Residual& act(const Observation& observation, bool eval = false) {
-    const auto obs = observation.vector();
     const auto limit = static_cast<Scalar>(config_.residual_limit_m);
+    const Eigen::Index repeat = config_.action_repeat;
     if (eval) {
-      residual_ = limit * learner_.policy_mean(obs);
+      // Between decisions the held residual is commanded again.
+      if (eval_step_++ % repeat != 0) return residual_;
+      expand(learner_.policy_mean(observation.vector()), limit, residual_);
     } else {
       if (episode_step_ >= config_.max_episode_steps)
         throw PolicyError("ResidualPolicy: episode longer than ResidualPolicyConfig.max_episode_steps = " +
                           std::to_string(config_.max_episode_steps));
-      // The learner's counters lag by the unlearned steps of this episode.
-      const Residual pi = learner_.act(obs, false);
-      residual_ = limit * pi;
-      if (config_.exploration == ResidualExploration::scheduled_ou)
-        residual_ = ou_.explore(residual_, global_step(), episode_step_, explore_rng_);
+      if (episode_step_ % repeat != 0) {
+        ++episode_step_;
+        return residual_;
+      }
+      const auto obs = observation.vector();
+      const Eigen::Index decision = episode_decisions();
+      // The learner's counters lag by the unlearned decisions of this episode.
+      expand(learner_.act(obs, false), limit, residual_);
+      if (config_.exploration == ResidualExploration::scheduled_ou) {
+        residual_ = ou_.explore(residual_, global_step(), decision, explore_rng_);
+        // Shared axes: each axis's noise is its leading fingertip's (one OU process per axis).
+        if (config_.shared_axes)
+          for (int i = 0; i < axes; ++i) residual_[i] = residual_[leader_[static_cast<std::size_t>(i % 3)]];
+      }
+      episode_obs_.col(decision) = obs;
     }
     for (int i = 0; i < axes; ++i) {
       Scalar r = residual_[i];
@@ -144,8 +174,11 @@ class ResidualPolicy {
       residual_[i] = std::clamp(r, -limit, limit);
     }
     if (!eval) {
-      episode_obs_.col(episode_step_) = obs;
-      episode_action_.col(episode_step_) = residual_ / limit;
+      auto action = episode_action_.col(episode_decisions());
+      if (config_.shared_axes)
+        for (int a = 0; a < 3; ++a) action[a] = residual_[leader_[static_cast<std::size_t>(a)]] / limit;
+      else
+        action = residual_ / limit;
       ++episode_step_;
     }
     return residual_;
@@ -155,8 +188,9 @@ class ResidualPolicy {
   [[nodiscard]] const Residual& residual() const { return residual_; }
 
   /// Hands the recorded episode to the learner with one reward per step (rewards.size() must
-  /// equal episode_step()); the learner runs its scheduled updates. final_observation follows
-  /// the last action; terminal: do not bootstrap from it (HuDOR's episodes end on a time limit;
+  /// equal episode_step()): one transition per decision, rewarded with the sum over the steps it
+  /// was held; the learner runs its scheduled updates. final_observation follows the last action;
+  /// terminal: do not bootstrap from it (HuDOR's episodes end on a time limit;
   /// ResidualPolicyConfig::terminal_episode_end makes every episode's end terminal).
   template <class Rewards>
   void end_episode(const Rewards& rewards, const Observation& final_observation, bool terminal = false) {
@@ -168,20 +202,23 @@ class ResidualPolicy {
     for (Eigen::Index t = 0; t < n; ++t)
       if (!std::isfinite(static_cast<double>(rewards[t])))
         throw PolicyError("ResidualPolicy::end_episode: reward[" + std::to_string(t) + "] is not finite");
-    episode_obs_.col(n) = final_observation.vector();
-    const Eigen::Index steps = episode_step_;
+    const Eigen::Index repeat = config_.action_repeat;
+    const Eigen::Index count = episode_decisions();
+    episode_obs_.col(count) = final_observation.vector();
     episode_step_ = 0;
-    for (Eigen::Index t = 0; t < steps; ++t)
-      learner_.observe(episode_obs_.col(t), episode_action_.col(t), static_cast<double>(rewards[t]),
-                       episode_obs_.col(t + 1), terminal && t + 1 == steps, t + 1 == steps);
+    for (Eigen::Index d = 0; d < count; ++d) {
+      double reward = 0;
+      for (Eigen::Index t = d * repeat; t < std::min(n, (d + 1) * repeat); ++t) reward += static_cast<double>(rewards[t]);
+      learner_.observe(episode_obs_.col(d), episode_action_.col(d), reward, episode_obs_.col(d + 1), terminal && d + 1 == count, d + 1 == count);
+    }
   }
 
   void save(CheckpointWriter& w, const std::string& name) const {
     learner_.save(w, name + ".learner");
     w.value(name + ".episode_step", static_cast<std::int64_t>(episode_step_));
     w.value(name + ".nonfinite", nonfinite_);
-    w.matrix(name + ".episode_obs", episode_obs_.leftCols(episode_step_));
-    w.matrix(name + ".episode_action", episode_action_.leftCols(episode_step_));
+    w.matrix(name + ".episode_obs", episode_obs_.leftCols(episode_decisions()));
+    w.matrix(name + ".episode_action", episode_action_.leftCols(episode_decisions()));
     ou_.save(w, name + ".ou");
     w.rng(name + ".explore_rng", explore_rng_);
   }
@@ -190,12 +227,17 @@ class ResidualPolicy {
     const auto steps = r.value<std::int64_t>(name + ".episode_step");
     if (steps < 0 || steps > config_.max_episode_steps)
       throw r.error(name + ".episode_step", "is " + std::to_string(steps) + ", outside [0, max_episode_steps]");
+    // The held residual is not stored: a checkpoint taken between two decisions could not resume.
+    if (steps % config_.action_repeat != 0)
+      throw r.error(name + ".episode_step", "is " + std::to_string(steps) + ", between two decisions of action_repeat " +
+                                                std::to_string(config_.action_repeat));
     nonfinite_ = r.value<std::int64_t>(name + ".nonfinite");
+    const Eigen::Index count = decisions(steps);
     nn::Matrix<Scalar> m;
-    r.matrix(name + ".episode_obs", m, obs_dim, steps);
-    episode_obs_.leftCols(steps) = m;
-    r.matrix(name + ".episode_action", m, axes, steps);
-    episode_action_.leftCols(steps) = m;
+    r.matrix(name + ".episode_obs", m, obs_dim, count);
+    episode_obs_.leftCols(count) = m;
+    r.matrix(name + ".episode_action", m, action_dim(), count);
+    episode_action_.leftCols(count) = m;
     episode_step_ = steps;
     ou_.load(r, name + ".ou");
     r.rng(name + ".explore_rng", explore_rng_);
@@ -224,18 +266,39 @@ class ResidualPolicy {
       throw PolicyError("ResidualPolicyConfig.max_episode_steps = " + std::to_string(c.max_episode_steps) + ": must be positive");
     if (!(c.ou_theta > 0) || !(c.ou_dt > 0))
       throw PolicyError("ResidualPolicyConfig.ou_theta / ou_dt must be positive");
+    if (c.action_repeat < 1)
+      throw PolicyError("ResidualPolicyConfig.action_repeat = " + std::to_string(c.action_repeat) + ": must be at least 1");
     return c;
   }
+  /// The learner's action size: one per fingertip axis, or 3 with shared axes.
+  [[nodiscard]] Eigen::Index action_dim() const { return config_.shared_axes ? 3 : axes; }
+  /// The residual (metres) of the learner's action in [-1, 1] (before the mask).
+  template <class Action>
+  void expand(const Action& action, Scalar limit, Residual& out) const {
+    for (int i = 0; i < axes; ++i) out[i] = limit * action[config_.shared_axes ? i % 3 : i];
+  }
+  /// Per axis, the first fingertip axis the mask explores it on (its own index without shared axes).
+  static std::array<int, 3> leaders(const Config& c) {
+    std::array<int, 3> l{0, 1, 2};
+    for (int a = 0; a < 3; ++a)
+      for (int i = axes - 3 + a; i >= 0; i -= 3)
+        if (c.exploration_mask[static_cast<std::size_t>(i)]) l[static_cast<std::size_t>(a)] = i;
+    return l;
+  }
+  /// Decisions in `steps` episode steps.
+  [[nodiscard]] Eigen::Index decisions(Eigen::Index steps) const { return (steps + config_.action_repeat - 1) / config_.action_repeat; }
   static DrqV2Config learner_config(const Config& c) {
     DrqV2Config l = c.learner;
     l.obs_dim = obs_dim;
-    l.action_dim = axes;
-    l.action_mask.assign(axes, 0.0);
-    for (std::size_t i = 0; i < static_cast<std::size_t>(axes); ++i) l.action_mask[i] = c.exploration_mask[i] ? 1.0 : 0.0;
+    l.action_dim = c.shared_axes ? 3 : axes;
+    l.action_mask.assign(static_cast<std::size_t>(l.action_dim), 0.0);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(axes); ++i)
+      if (c.exploration_mask[i]) l.action_mask[c.shared_axes ? i % 3 : i] = 1.0;
     return l;
   }
 
   Config config_;
+  std::array<int, 3> leader_ = leaders(config_);
   DrqV2<Scalar> learner_;
   Residual mask_;
   ScheduledOuNoise<Scalar, axes> ou_;
@@ -243,6 +306,7 @@ class ResidualPolicy {
   nn::Matrix<Scalar> episode_obs_;     ///< observations 0..T of the current episode
   nn::Matrix<Scalar> episode_action_;  ///< normalised residuals (residual / limit) 0..T-1
   Eigen::Index episode_step_ = 0;
+  Eigen::Index eval_step_ = 0;  ///< steps of the current evaluation episode (the action repeat)
   std::int64_t nonfinite_ = 0;
   Residual residual_ = Residual::Zero();
 };
