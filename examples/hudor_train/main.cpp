@@ -14,6 +14,7 @@
 // validation.csv; what hudor-eval evaluates by default), trajectories.csv (the object's image trajectory of the human and of
 // selected episodes) and reward.png, measure.png, trajectory.png. SIGINT/SIGTERM stop it after the
 // running episode (exit status 130/143); docs/reliability.md says what it promises.
+// --updates-per-step and --episode-end default to the task file's 'training' section where it has one.
 
 #include <filesystem>
 #include <iostream>
@@ -66,6 +67,7 @@ int run(int argc, char** argv) {
   const ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
   request.config.grid_size = options.grid_size;
   ex::TaskSession<Robot> session(options);
+  ex::apply_task_training_defaults(request.config, session.description(), args.has("--updates-per-step"), args.has("--episode-end"));
   ex::identify(request.config, options, session);
   const ex::TrainingOutcome outcome = ex::train(session, request, std::cerr);
   const std::string name = request.config.task + "/" + hudor::pipeline::reward_name(request.config.reward);

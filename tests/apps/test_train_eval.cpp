@@ -214,6 +214,63 @@ TEST_CASE("hudor-eval prints one JSON row per method with the protocol's fields"
   CHECK(largest > 0.0);              // the policy's residual is in it
 }
 
+TEST_CASE("the card's task file trains one shared correction an episode with its training defaults, a flag overriding them") {
+  const fs::path scratch = scratch_dir("train_eval_card");
+  const fs::path demo = scratch / "demo";
+  const Run made = run(quoted(HUDOR_MAKE_DEMO_EXE) + " --task card_sliding --seed 0 --out " + quoted(demo), scratch);
+  INFO("stderr: " << made.err);
+  REQUIRE(made.exit_code == 0);
+  const auto train = [&](const fs::path& out, const std::string& extra) {
+    return run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(demo) + " --out " + quoted(out) + " --episodes 3" + k_budget + extra, scratch);
+  };
+  const Run trained = train(scratch / "runs" / "hudor", "");
+  INFO("stderr: " << trained.err);
+  REQUIRE(trained.exit_code == 0);
+  std::ifstream settings_file(scratch / "runs" / "hudor" / "run.json");
+  const nlohmann::json settings = nlohmann::json::parse(settings_file);
+  CHECK(settings.at("updates_per_step") == 16);  // tasks/card_sliding.json's 'training' section
+  CHECK(settings.at("episode_end") == "terminal");
+  const Run flagged = train(scratch / "flagged", " --updates-per-step 2 --episode-end bootstrap");
+  REQUIRE(flagged.exit_code == 0);
+  std::ifstream flagged_file(scratch / "flagged" / "run.json");
+  const nlohmann::json flagged_settings = nlohmann::json::parse(flagged_file);
+  CHECK(flagged_settings.at("updates_per_step") == 2);
+  CHECK(flagged_settings.at("episode_end") == "bootstrap");
+
+  const Run evaluated = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(demo) + " --runs " + quoted(scratch / "runs") +
+                                " --methods hudor --configs 2 --out " + quoted(scratch / "eval"),
+                            scratch);
+  INFO("stderr: " << evaluated.err);
+  REQUIRE(evaluated.exit_code == 0);
+  // From step 1 on every step commands the episode's one residual: x shared by the four fingers,
+  // z too, y zero (the card's mask: x and z of every finger).
+  const auto steps = csv_rows(scratch / "eval" / "steps.csv");
+  REQUIRE(steps.size() > 3);
+  std::vector<double> first;
+  std::string episode;
+  int held = 0;
+  for (std::size_t row = 1; row < steps.size(); ++row) {
+    const std::vector<std::string>& cells = steps[row];
+    if (cells[3] == "0") continue;
+    std::vector<double> r;
+    for (std::size_t a = 0; a < 12; ++a) r.push_back(std::stod(cells[9 + a]));
+    for (const std::size_t tip : {1u, 2u, 3u}) {
+      CHECK(r[3 * tip] == r[0]);
+      CHECK(r[3 * tip + 2] == r[2]);
+    }
+    for (std::size_t tip = 0; tip < 4; ++tip) CHECK(r[3 * tip + 1] == 0.0);
+    if (cells[2] != episode) {
+      episode = cells[2];
+      first = r;
+      CHECK(r[0] != 0.0);
+    } else {
+      CHECK(r == first);
+      ++held;
+    }
+  }
+  CHECK(held > 20);
+}
+
 TEST_CASE("resuming a run with other settings is refused naming the setting") {
   const Fixture& f = fixture();
   REQUIRE(f.train.exit_code == 0);

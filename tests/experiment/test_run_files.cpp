@@ -50,6 +50,26 @@ ex::Arguments parse(std::vector<std::string> words, std::set<std::string> values
 
 }  // namespace
 
+TEST_CASE("a task file's training defaults apply where the caller gave no setting") {
+  hudor::sim::TaskDescription task;
+  hudor::experiment::RunConfig run;
+  const hudor::experiment::RunConfig defaults;
+  hudor::experiment::apply_task_training_defaults(run, task, false, false);  // no 'training' section
+  CHECK(run.updates_per_step == defaults.updates_per_step);
+  CHECK(run.terminal_episode_end == defaults.terminal_episode_end);
+  task.updates_per_step = 16;
+  task.terminal_episode_end = true;
+  hudor::experiment::apply_task_training_defaults(run, task, false, false);
+  CHECK(run.updates_per_step == 16);
+  CHECK(run.terminal_episode_end);
+  hudor::experiment::RunConfig given;
+  given.updates_per_step = 2;  // as the flags set them
+  given.terminal_episode_end = false;
+  hudor::experiment::apply_task_training_defaults(given, task, true, true);
+  CHECK(given.updates_per_step == 2);
+  CHECK_FALSE(given.terminal_episode_end);
+}
+
 TEST_CASE("the training log keeps the checkpoint's episodes on resume and drops later rows") {
   const fs::path csv = fresh_dir("experiment_log") / "train_log.csv";
   write_log(csv, 4);

@@ -47,6 +47,40 @@ TEST_CASE("a task description with a wrong field names the file and the field", 
                     Catch::Contains("bad_task.json") && Catch::Contains("exploration.offset_mask"));
 }
 
+TEST_CASE("a task's optional policy and training settings load, default when absent and are refused when wrong", "[sim][tasks]") {
+  // Absent: the reference's per-step, per-fingertip residual and hudor-train's own defaults.
+  const auto paper = description("paper_sliding");
+  CHECK(paper.action_repeat == 1);
+  CHECK_FALSE(paper.shared_axes);
+  CHECK_FALSE(paper.updates_per_step.has_value());
+  CHECK_FALSE(paper.terminal_episode_end.has_value());
+  // The card's (tasks/card_sliding.json says why).
+  const auto card = description("card_sliding");
+  CHECK(card.action_repeat == 30);
+  CHECK(card.shared_axes);
+  CHECK(card.updates_per_step == 16);
+  CHECK(card.terminal_episode_end == true);
+
+  const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim";
+  std::filesystem::create_directories(dir);
+  const auto refused = [&](const std::string& field, const nlohmann::json& value) {
+    std::ifstream in(hudor::test::source_dir() / "tasks" / "paper_sliding.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    const auto dot = field.find('.');
+    j[field.substr(0, dot)][field.substr(dot + 1)] = value;
+    const auto file = dir / "bad_optional_task.json";
+    std::ofstream(file) << j.dump();
+    INFO(field << " = " << value.dump());
+    CHECK_THROWS_WITH(sim::load_task_description(file), Catch::Contains("bad_optional_task.json") && Catch::Contains(field));
+  };
+  refused("exploration.action_repeat", 0);
+  refused("exploration.action_repeat", 2.5);
+  refused("exploration.shared_axes", "yes");
+  refused("training.updates_per_step", 0);
+  refused("training.updates_per_step", 65);
+  refused("training.episode_end", "never");
+}
+
 TEST_CASE("initial object poses are drawn over the task's area and depend on the seed", "[sim][tasks]") {
   const auto task = sim::make_task(description("paper_sliding"));
   std::mt19937_64 a(1), b(2);

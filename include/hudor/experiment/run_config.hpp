@@ -160,9 +160,17 @@ struct RunConfig {
   }
 };
 
+/// A task file's training defaults (its optional 'training' section, sim::TaskDescription) for the
+/// settings the caller did not give (hudor-train: the flags --updates-per-step, --episode-end).
+inline void apply_task_training_defaults(RunConfig& run, const sim::TaskDescription& task, bool updates_given, bool episode_end_given) {
+  if (task.updates_per_step && !updates_given) run.updates_per_step = *task.updates_per_step;
+  if (task.terminal_episode_end && !episode_end_given) run.terminal_episode_end = *task.terminal_episode_end;
+}
+
 /// The residual policy of a run: the exploration mask (the task's, on the robot's fingertips:
 /// TaskSession::exploration_mask) and residual limit, the reference's DrQ-v2 settings, and
-/// exploration for the first explore_episodes episodes of steps actions each.
+/// exploration for the first explore_episodes episodes of actions_per_episode control steps each
+/// (the task's action repeat makes them fewer decisions).
 template <int Tips>
 [[nodiscard]] policy::ResidualPolicyConfig<Tips> policy_config(const sim::TaskDescription& task, const Eigen::Matrix<double, 3 * Tips, 1>& mask,
                                                                 const RunConfig& run, int actions_per_episode) {
@@ -174,7 +182,10 @@ template <int Tips>
   c.learner.seed = run.seed + 1;
   c.learner.updates_per_step = run.updates_per_step;
   c.terminal_episode_end = run.terminal_episode_end;
-  const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * actions_per_episode;
+  c.action_repeat = task.action_repeat;
+  c.shared_axes = task.shared_axes;
+  const std::int64_t decisions = (actions_per_episode + task.action_repeat - 1) / task.action_repeat;
+  const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * decisions;
   c.learner.num_expl_steps = explore;
   c.learner.num_seed_steps = explore;
   c.learner.obs_stats_steps = std::max<std::int64_t>(explore, 1);

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <type_traits>
 #include <cmath>
 #include <filesystem>
@@ -38,11 +39,16 @@ struct TaskDescription {
   // Exploration of the residual policy.
   double residual_limit_m = 0.0;
   Eigen::Matrix<double, 12, 1> exploration_mask = Eigen::Matrix<double, 12, 1>::Zero();  // 1: explored
+  bool shared_axes = false;  // one residual per axis for every explored fingertip (optional; ResidualPolicyConfig::shared_axes)
+  int action_repeat = 1;  // control steps a policy decision is held (optional; policy::ResidualPolicyConfig::action_repeat)
   // Reward options (hudor::reward::RewardOptions).
   bool reward_rotation = false;
   int reward_last_frames = 0;  // 0: every frame
   std::string reward_alignment = "truncate";
   bool reward_axis_importance = false;  // weight the trajectory's axes by their spread in the human's
+  // Training defaults of the task (optional section 'training'; hudor-train's flags override them).
+  std::optional<int> updates_per_step;         // training.updates_per_step, in [1, 64]
+  std::optional<bool> terminal_episode_end;    // training.episode_end: "terminal" (true) or "bootstrap"
   // Episode.
   double control_rate_hz = 5.0;
   int max_episode_steps = 120;
@@ -136,6 +142,26 @@ Eigen::Matrix<double, N, 1> task_vector(const nlohmann::json& j, const std::stri
   for (int i = 0; i < 12; ++i)
     if (d.exploration_mask[i] != 0.0 && d.exploration_mask[i] != 1.0)
       throw SimError(file + ": field 'exploration.offset_mask' entry " + std::to_string(i) + " is not 0 or 1");
+  if (j.at("exploration").contains("action_repeat")) {
+    d.action_repeat = task_field<int>(j, "exploration.action_repeat", file);
+    if (d.action_repeat < 1 || d.action_repeat > 1000)
+      throw SimError(file + ": field 'exploration.action_repeat' = " + std::to_string(d.action_repeat) + " is not in [1, 1000]");
+  }
+  if (j.at("exploration").contains("shared_axes")) d.shared_axes = task_field<bool>(j, "exploration.shared_axes", file);
+  if (j.contains("training")) {
+    const nlohmann::json& t = j.at("training");
+    if (!t.is_object()) throw SimError(file + ": field 'training' is not an object");
+    if (t.contains("updates_per_step")) {
+      d.updates_per_step = task_field<int>(j, "training.updates_per_step", file);
+      if (*d.updates_per_step < 1 || *d.updates_per_step > 64)
+        throw SimError(file + ": field 'training.updates_per_step' = " + std::to_string(*d.updates_per_step) + " is not in [1, 64]");
+    }
+    if (t.contains("episode_end")) {
+      const auto end = task_field<std::string>(j, "training.episode_end", file);
+      if (end != "terminal" && end != "bootstrap") throw SimError(file + ": field 'training.episode_end' = '" + end + "' is not terminal or bootstrap");
+      d.terminal_episode_end = end == "terminal";
+    }
+  }
   d.reward_rotation = task_field<bool>(j, "reward.rotation", file);
   d.reward_last_frames = task_field<int>(j, "reward.last_frames", file);
   if (d.reward_last_frames < 0) throw SimError(file + ": field 'reward.last_frames' = " + std::to_string(d.reward_last_frames) + " is negative");
