@@ -184,8 +184,7 @@ template <int Tips>
   c.terminal_episode_end = run.terminal_episode_end;
   c.action_repeat = task.action_repeat;
   c.shared_axes = task.shared_axes;
-  const std::int64_t decisions = (actions_per_episode + task.action_repeat - 1) / task.action_repeat;
-  const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * decisions;
+  const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * policy::decisions_in(actions_per_episode, task.action_repeat);
   c.learner.num_expl_steps = explore;
   c.learner.num_seed_steps = explore;
   c.learner.obs_stats_steps = std::max<std::int64_t>(explore, 1);

@@ -95,6 +95,10 @@ struct ResidualPolicyConfig {
   bool shared_axes = false;
 };
 
+/// The decisions of an episode of `steps` control steps with an action repeat (rounded up: the
+/// last decision may be held for fewer steps).
+[[nodiscard]] constexpr std::int64_t decisions_in(std::int64_t steps, int action_repeat) { return (steps + action_repeat - 1) / action_repeat; }
+
 /// Tips: the robot's fingertips (RobotModel::num_tips); the residual has 3 Tips axes.
 template <class Scalar, int Tips>
 class ResidualPolicy {
@@ -109,7 +113,7 @@ class ResidualPolicy {
       : config_(validated(config)), learner_(learner_config(config_)), mask_(mask_vector<Scalar>(config_.exploration_mask)),
         ou_(config_.residual_limit_m, config_.learner.num_expl_steps, config_.ou_theta, config_.ou_dt, config_.ou_start),
         episode_obs_(nn::Matrix<Scalar>::Zero(obs_dim, config_.max_episode_steps + 1)),
-        episode_action_(nn::Matrix<Scalar>::Zero(action_dim(), config_.max_episode_steps)) {
+        episode_action_(nn::Matrix<Scalar>::Zero(action_dim(config_), config_.max_episode_steps)) {
     explore_rng_.reseed(config_.learner.seed * 0x9E3779B97F4A7C15ULL + 3 * 0xD1B54A32D192ED03ULL);
   }
 
@@ -236,7 +240,7 @@ class ResidualPolicy {
     nn::Matrix<Scalar> m;
     r.matrix(name + ".episode_obs", m, obs_dim, count);
     episode_obs_.leftCols(count) = m;
-    r.matrix(name + ".episode_action", m, action_dim(), count);
+    r.matrix(name + ".episode_action", m, action_dim(config_), count);
     episode_action_.leftCols(count) = m;
     episode_step_ = steps;
     ou_.load(r, name + ".ou");
@@ -271,7 +275,7 @@ class ResidualPolicy {
     return c;
   }
   /// The learner's action size: one per fingertip axis, or 3 with shared axes.
-  [[nodiscard]] Eigen::Index action_dim() const { return config_.shared_axes ? 3 : axes; }
+  [[nodiscard]] static Eigen::Index action_dim(const Config& c) { return c.shared_axes ? 3 : axes; }
   /// The residual (metres) of the learner's action in [-1, 1] (before the mask).
   template <class Action>
   void expand(const Action& action, Scalar limit, Residual& out) const {
@@ -286,11 +290,11 @@ class ResidualPolicy {
     return l;
   }
   /// Decisions in `steps` episode steps.
-  [[nodiscard]] Eigen::Index decisions(Eigen::Index steps) const { return (steps + config_.action_repeat - 1) / config_.action_repeat; }
+  [[nodiscard]] Eigen::Index decisions(Eigen::Index steps) const { return decisions_in(steps, config_.action_repeat); }
   static DrqV2Config learner_config(const Config& c) {
     DrqV2Config l = c.learner;
     l.obs_dim = obs_dim;
-    l.action_dim = c.shared_axes ? 3 : axes;
+    l.action_dim = action_dim(c);
     l.action_mask.assign(static_cast<std::size_t>(l.action_dim), 0.0);
     for (std::size_t i = 0; i < static_cast<std::size_t>(axes); ++i)
       if (c.exploration_mask[i]) l.action_mask[c.shared_axes ? i % 3 : i] = 1.0;
