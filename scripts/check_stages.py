@@ -16,7 +16,8 @@ rows, an include of a header that does not exist, or a quoted include not of the
 The targets a header needs are found from what it and the hudor headers it includes reach:
 <fcl/...> hudor::collision, <opencv2/dnn...> hudor::dnn (which links vision), the other
 <opencv2/...> hudor::vision, <mujoco/...> and <GL/osmesa.h> hudor::mujoco (which links vision and
-collision), ROS 1 headers hudor::ros (which links vision); the rest hudor::hudor. Every header must be usable with a target its row's `target` column names,
+collision), ROS 1 headers hudor::ros (which links vision), <pybind11/...> hudor::python (which links
+collision); the rest hudor::hudor. Every header must be usable with a target its row's `target` column names,
 and every component target (not hudor::hudor) the column names must be one that some header of
 the row needs: the table and the headers cannot drift apart.
 """
@@ -35,10 +36,11 @@ EXTERNAL = [
     (re.compile(r"^opencv2/(?!dnn)"), "vision"),
     (re.compile(r"^(mujoco/|GL/osmesa)"), "mujoco"),
     (re.compile(r"^(ros/|sensor_msgs/|std_msgs/|geometry_msgs/)"), "ros"),
+    (re.compile(r"^(pybind11/|Python\.h)"), "python"),
 ]
 # Each component target links these others (CMakeLists.txt).
 IMPLIES = {"hudor": set(), "collision": {"hudor"}, "vision": {"hudor"}, "dnn": {"hudor", "vision"},
-           "mujoco": {"hudor", "vision", "collision"}, "ros": {"hudor", "vision"}}
+           "mujoco": {"hudor", "vision", "collision"}, "ros": {"hudor", "vision"}, "python": {"hudor", "collision"}}
 
 
 class Stage:
