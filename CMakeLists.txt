@@ -11,6 +11,7 @@ option(HUDOR_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ${PROJECT_
 option(HUDOR_BUILD_EXAMPLES "Build the example apps" ${PROJECT_IS_TOP_LEVEL})
 option(HUDOR_WERROR "Treat warnings as errors in the project's own targets" OFF)
 option(HUDOR_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HUDOR_BUILD_PYTHON "Build the Python module (pybind11) and its pytest tests" ${PROJECT_IS_TOP_LEVEL})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -102,7 +103,28 @@ else()
   set(hudor_ros_available FALSE)
 endif()
 
-message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} dnn=${hudor_dnn_available} mujoco=${hudor_mujoco_available} ros=${hudor_ros_available}")
+# The Python bindings (hudor/python/): pybind11 and the Python it builds for. Debian's Python
+# packages (numpy, pybind11, pytest, torch) are seen by /usr/bin/python3 only, not by a python3 that
+# comes first in PATH (pyenv, conda): that one is used unless Python3_EXECUTABLE says otherwise.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python of the bindings and of every Python test")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+if(pybind11_FOUND AND TARGET hudor_collision)
+  add_library(hudor_python INTERFACE)
+  add_library(hudor::python ALIAS hudor_python)
+  set_target_properties(hudor_python PROPERTIES EXPORT_NAME python)
+  target_link_libraries(hudor_python INTERFACE hudor hudor_collision pybind11::pybind11)
+  list(APPEND hudor_export_targets hudor_python)
+  set(hudor_python_available TRUE)
+else()
+  set(hudor_python_available FALSE)
+endif()
+
+message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} dnn=${hudor_dnn_available} mujoco=${hudor_mujoco_available} ros=${hudor_ros_available} python=${hudor_python_available}")
 
 # Warning flags for the project's own executables (never pushed onto users).
 add_library(hudor_warnings INTERFACE)
@@ -127,6 +149,9 @@ if(HUDOR_BUILD_BENCH)
 endif()
 if(HUDOR_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(HUDOR_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Install: headers, the URDFs, the codegen tool and a relocatable package config.

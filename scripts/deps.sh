@@ -18,6 +18,8 @@ hudor_packages=(
   python3-genmsg python3-gencpp ros-core  # kinova_msgs generation; roscore / rosmaster for the bridge tests
   python3-numpy python3-pot python3-torch  # reference numbers (POT, PyTorch)
   python3-torchvision                # the ResNet-18 exported to ONNX for the encoder's test
+  python3-dev pybind11-dev python3-pybind11 python3-pytest  # the hudor Python module and its tests
+  python3-venv python3-pip python3-setuptools python3-wheel  # pip install --no-build-isolation . (offline)
   gnuplot-nox                        # PNG plots
 )
 
