@@ -33,7 +33,7 @@ if(TARGET hudor::mujoco AND TARGET hudor::vision AND OSMESA_FOUND AND nlohmann_j
   set(hudor_scene_libs hudor::mujoco hudor::vision PkgConfig::OSMESA nlohmann_json::nlohmann_json)
 endif()
 
-foreach(module stages core kinematics codegen robots retarget ik collision tracking reward policy bc env sim ros pipeline experiment fuzz apps install)
+foreach(module stages core kinematics codegen robots retarget ik collision tracking reward policy bc env sim ros pipeline experiment fuzz apps install python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
