@@ -3,6 +3,7 @@
 # pytest). A test that skips (e.g. without ../shared) is reported as skipped.
 #   hudor-test-python-reference  the C++ results the bindings are compared with (cpp_reference.cpp)
 #   hudor_test_user_robot        a user's generated model bound with HUDOR_PYTHON_ROBOT_MODULE
+#   hudor_test_user_robots       bind_robot in a module of one's own, on models bound elsewhere already
 # The apps the tests also compare with (hudor-retarget, hudor-reward, hudor-track) are defined in examples/,
 # read after tests/: the tests are declared at the end of the top-level directory.
 if(NOT HUDOR_BUILD_PYTHON OR NOT hudor_python_available OR NOT TARGET hudor_vision)
@@ -17,12 +18,14 @@ endif()
 add_executable(hudor-test-python-reference cpp_reference.cpp)
 target_link_libraries(hudor-test-python-reference PRIVATE hudor::hudor hudor::collision hudor::vision hudor_warnings)
 
-if(TARGET hudor-codegen)  # without it the test that imports the module skips
-  pybind11_add_module(hudor_test_user_robot MODULE NO_EXTRAS user_robot/user_robot.cpp)
-  set_target_properties(hudor_test_user_robot PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/modules)
-  target_link_libraries(hudor_test_user_robot PRIVATE hudor_python nlohmann_json::nlohmann_json hudor_warnings)
-  hudor_generate_robot(hudor_test_user_robot URDF user_robot/planar_arm.urdf TIPS tool NAME PlanarArm NAMESPACE test
-                       OUTPUT test/planar_arm.hpp)
+if(TARGET hudor-codegen)  # without it the tests that import the modules skip
+  foreach(module hudor_test_user_robot hudor_test_user_robots)
+    pybind11_add_module(${module} MODULE NO_EXTRAS user_robot/${module}.cpp)
+    set_target_properties(${module} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/modules)
+    target_link_libraries(${module} PRIVATE hudor_python nlohmann_json::nlohmann_json hudor_warnings)
+    hudor_generate_robot(${module} URDF user_robot/planar_arm.urdf TIPS tool NAME PlanarArm NAMESPACE test
+                         OUTPUT test/planar_arm.hpp)
+  endforeach()
 endif()
 
 # Called at the end of the top-level directory, when the module and the apps are defined.

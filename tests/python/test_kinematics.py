@@ -167,3 +167,13 @@ def test_a_users_generated_model_is_bound_with_one_macro():
     result = arm.DampedLeastSquaresIk().solve(arm.tip_positions(q[1]), np.zeros(2))
     assert result.status == "converged" and result.residual_m <= 1e-4
     assert not hasattr(arm, "retarget_demonstration")  # one tip that follows no human finger
+
+
+def test_a_model_bound_already_is_not_bound_twice():
+    try:
+        import hudor_test_user_robot as one
+        import hudor_test_user_robots as two
+    except ImportError:
+        pytest.skip("HUDOR_SKIPPED: the user-robot modules are not built (no hudor-codegen)")
+    assert two.PlanarArm is one.PlanarArm
+    assert two.Jaco is hudor.kinematics.KinovaJ2n6s300

@@ -623,8 +623,14 @@ void bind_retargeting(py::class_<RobotClass<Robot>>& cls, const std::string& nam
 
 /// Binds Robot as the class `name` of module m: kinematics, limits, IK solvers and, where the model
 /// allows, retargeting (see the file comment). The shared types must be registered (import hudor).
+/// A model some module has bound already (one of hudor's own, say) is not bound twice: m gets
+/// that class under `name`.
 template <RobotModel Robot>
 py::class_<RobotClass<Robot>> bind_robot(py::module_& m, const char* name) {
+  if (const py::handle bound = py::detail::get_type_handle(typeid(RobotClass<Robot>), false)) {
+    m.attr(name) = bound;
+    return py::reinterpret_borrow<py::class_<RobotClass<Robot>>>(bound);
+  }
   py::class_<RobotClass<Robot>> cls(m, name, ("The robot model " + std::string(name) + ": static kinematics, limits, IK solvers.").c_str());
   cls.def(py::init<>());
   internal::bind_kinematics<Robot>(cls, name);
