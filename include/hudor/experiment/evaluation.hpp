@@ -144,6 +144,25 @@ inline void check_evaluation_outputs(const EvaluationRequest& request) {
   return config;
 }
 
+/// The trained policy of method (a reward's name) in RUNS/<method>/: its run checked against the
+/// session (read_method_run) and its checkpoint ("best": best_checkpoint.bin, "last": checkpoint.bin)
+/// loaded into a trainer built as the run's.
+template <class Env, class Judge, class Robot = typename Env::Robot>
+[[nodiscard]] std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>> load_method(TaskSession<Env, Judge>& session,
+                                                                                     const std::filesystem::path& runs, const std::string& method,
+                                                                                     const std::string& checkpoint, const std::string& demo_hash) {
+  const RunConfig config = read_method_run(runs, method, session.description().task, demo_hash);
+  auto trainer = std::make_unique<pipeline::ResidualTrainer<Robot::num_tips>>(
+      policy_config<Robot::num_tips>(session.description(), session.exploration_mask(), config, session.steps() - 1),
+      pipeline::EpisodeRewarder(config.reward, session.human_reference(), session.reward_settings()));
+  const std::filesystem::path file = runs / method / (checkpoint == "best" ? RunFiles::best_checkpoint : RunFiles::checkpoint);
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec))
+    throw ExperimentError(file.string() + ": missing" + (checkpoint == "best" ? " (a run from before best checkpoints were kept: pass --checkpoint last)" : ""));
+  trainer->load_checkpoint(file);
+  return trainer;
+}
+
 /// The policies of the methods (null for the replay), every run checked and its checkpoint loaded.
 template <class Env, class Judge, class Robot = typename Env::Robot>
 [[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>> load_methods(TaskSession<Env, Judge>& session,
@@ -156,18 +175,7 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
       continue;
     }
     if (!request.runs) throw ArgumentError("--runs is required for the methods other than replay");
-    const RunConfig config = read_method_run(*request.runs, method, session.description().task, demo_hash);
-    auto trainer = std::make_unique<pipeline::ResidualTrainer<Robot::num_tips>>(
-        policy_config<Robot::num_tips>(session.description(), session.exploration_mask(), config, session.steps() - 1),
-        pipeline::EpisodeRewarder(config.reward, session.human_reference(), session.reward_settings()));
-    const std::filesystem::path file =
-        *request.runs / method / (request.checkpoint == "best" ? RunFiles::best_checkpoint : RunFiles::checkpoint);
-    std::error_code ec;
-    if (!std::filesystem::exists(file, ec))
-      throw ExperimentError(file.string() + ": missing" +
-                            (request.checkpoint == "best" ? " (a run from before best checkpoints were kept: pass --checkpoint last)" : ""));
-    trainer->load_checkpoint(file);
-    trainers.push_back(std::move(trainer));
+    trainers.push_back(load_method(session, *request.runs, method, request.checkpoint, demo_hash));
   }
   return trainers;
 }
@@ -219,60 +227,89 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
   return csv.str();
 }
 
+/// Progress lines of an evaluation: the time estimate after its first episode, per-episode lines
+/// when verbose.
+struct EvaluationProgress {
+  long total = 0;  ///< episodes of the whole evaluation
+  bool verbose = false;
+  std::ostream* out = nullptr;
+  long played = 0;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+};
+
+/// Plays r.method from every start of the protocol (seeds k_eval_seed + i) with play(objects, what)
+/// -> Episode (the session's run with the method's policy, or any other player of the session's
+/// episodes) and records each episode in r as hudor-eval's rows and files count it. Returns false
+/// when a signal stopped it.
+template <class Env, class Judge, class Play>
+[[nodiscard]] bool evaluate_method(TaskSession<Env, Judge>& session, const EvaluationRequest& request, MethodResult& r, Play&& play,
+                                   EvaluationProgress& progress) {
+  const std::string task = session.description().task;
+  const std::string unit = session.description().success_unit;
+  for (int i = 0; i < request.configs; ++i) {
+    if (stop_requested()) return false;
+    const std::uint64_t seed = k_eval_seed + static_cast<std::uint64_t>(i);
+    const auto objects = session.sample_objects(seed, request.area_scale);
+    const std::string what = r.method + " configuration " + std::to_string(i);
+    const auto episode = play(objects, what);
+    r.seeds.push_back(seed);
+    r.measures.push_back(episode.result.measure);
+    r.successes.push_back(episode.result.success);
+    r.ik_not_converged.push_back(episode.rollout.ik_not_converged);
+    r.refused.push_back(static_cast<long>(episode.rollout.refusals.size()));
+    if (r.stage_names.empty())
+      for (const sim::Stage& stage : episode.result.stages) {
+        r.stage_names.push_back(stage.name);
+        r.stage_counts.push_back(0);
+      }
+    std::string reached;
+    for (std::size_t k = 0; k < episode.result.stages.size(); ++k) {
+      if (!episode.result.stages[k].reached) continue;
+      if (k < r.stage_counts.size()) ++r.stage_counts[k];
+      reached += (reached.empty() ? "" : "+") + episode.result.stages[k].name;
+    }
+    r.stages_reached.push_back(reached);
+    if (request.out_dir) r.steps_rows += step_csv_rows(task, r.method, i, episode);
+    ++progress.played;
+    if (progress.out == nullptr) continue;
+    std::ostream& out = *progress.out;
+    const double elapsed = pipeline::seconds_since(progress.start);
+    if (progress.played == 1 && progress.total > 1)
+      out << "hudor-eval [" << task << "]: the first episode took " << std::fixed << std::setprecision(1) << elapsed << std::defaultfloat
+          << " s: about " << pipeline::format_duration(elapsed * static_cast<double>(progress.total)) << " for all " << progress.total << "\n";
+    if (progress.verbose)
+      out << "hudor-eval [" << task << "/" << r.method << "] configuration " << i + 1 << "/" << request.configs << ": "
+          << (episode.result.success ? "success" : "failure") << " (" << std::fixed << std::setprecision(2) << episode.result.measure << " "
+          << unit << ")  ETA "
+          << pipeline::format_duration(elapsed / static_cast<double>(progress.played) * static_cast<double>(progress.total - progress.played))
+          << std::defaultfloat << "\n";
+  }
+  return true;
+}
+
 /// Plays every method from every start (progress and a time estimate after the first episode on
 /// progress, per-episode lines when verbose). Returns nullopt when a signal stopped it.
 template <class Env, class Judge, class Robot = typename Env::Robot>
 [[nodiscard]] std::optional<std::vector<MethodResult>> evaluate(TaskSession<Env, Judge>& session, const EvaluationRequest& request,
                                                                 const std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>>& trainers,
                                                                 bool verbose, std::ostream& progress) {
-  const std::string task = session.description().task;
-  const std::string unit = session.description().success_unit;
-  const long total = static_cast<long>(request.methods.size()) * request.configs;
-  progress << "hudor-eval [" << task << "]: " << request.methods.size() << " methods x " << request.configs << " starts = " << total << " episodes\n";
+  EvaluationProgress p;
+  p.total = static_cast<long>(request.methods.size()) * request.configs;
+  p.verbose = verbose;
+  p.out = &progress;
+  progress << "hudor-eval [" << session.description().task << "]: " << request.methods.size() << " methods x " << request.configs
+           << " starts = " << p.total << " episodes\n";
   std::vector<MethodResult> results;
-  const auto start = std::chrono::steady_clock::now();
-  long played = 0;
   for (std::size_t m = 0; m < request.methods.size(); ++m) {
     MethodResult r;
     r.method = request.methods[m];
     pipeline::ResidualTrainer<Robot::num_tips>* trainer = trainers[m].get();
     if (trainer) r.episodes_trained = trainer->episodes_done();
-    for (int i = 0; i < request.configs; ++i) {
-      if (stop_requested()) return std::nullopt;
-      const std::uint64_t seed = k_eval_seed + static_cast<std::uint64_t>(i);
-      const auto objects = session.sample_objects(seed, request.area_scale);
-      const std::string what = r.method + " configuration " + std::to_string(i);
-      const auto episode = trainer ? session.run(objects, &trainer->policy(), pipeline::ResidualMode::eval, request.offset, what)
-                                   : session.run(objects, nullptr, pipeline::ResidualMode::replay, request.offset, what);
-      r.seeds.push_back(seed);
-      r.measures.push_back(episode.result.measure);
-      r.successes.push_back(episode.result.success);
-      r.ik_not_converged.push_back(episode.rollout.ik_not_converged);
-      r.refused.push_back(static_cast<long>(episode.rollout.refusals.size()));
-      if (r.stage_names.empty())
-        for (const sim::Stage& stage : episode.result.stages) {
-          r.stage_names.push_back(stage.name);
-          r.stage_counts.push_back(0);
-        }
-      std::string reached;
-      for (std::size_t k = 0; k < episode.result.stages.size(); ++k) {
-        if (!episode.result.stages[k].reached) continue;
-        if (k < r.stage_counts.size()) ++r.stage_counts[k];
-        reached += (reached.empty() ? "" : "+") + episode.result.stages[k].name;
-      }
-      r.stages_reached.push_back(reached);
-      if (request.out_dir) r.steps_rows += step_csv_rows(task, r.method, i, episode);
-      ++played;
-      const double elapsed = pipeline::seconds_since(start);
-      if (played == 1 && total > 1)
-        progress << "hudor-eval [" << task << "]: the first episode took " << std::fixed << std::setprecision(1) << elapsed << std::defaultfloat
-                 << " s: about " << pipeline::format_duration(elapsed * static_cast<double>(total)) << " for all " << total << "\n";
-      if (verbose)
-        progress << "hudor-eval [" << task << "/" << r.method << "] configuration " << i + 1 << "/" << request.configs << ": "
-                 << (episode.result.success ? "success" : "failure") << " (" << std::fixed << std::setprecision(2) << episode.result.measure
-                 << " " << unit << ")  ETA " << pipeline::format_duration(elapsed / static_cast<double>(played) * static_cast<double>(total - played))
-                 << std::defaultfloat << "\n";
-    }
+    const auto play = [&](const std::vector<env::ObjectPose>& objects, const std::string& what) {
+      return trainer ? session.run(objects, &trainer->policy(), pipeline::ResidualMode::eval, request.offset, what)
+                     : session.run(objects, nullptr, pipeline::ResidualMode::replay, request.offset, what);
+    };
+    if (!evaluate_method(session, request, r, play, p)) return std::nullopt;
     results.push_back(std::move(r));
   }
   return results;

@@ -8,7 +8,8 @@
 // aligned at the control rate, mapped into the robot base frame), the human reference the rewards
 // compare against (the human video's frames at the control steps, tracked from the object's colour
 // mask), and where the demonstration's object was seen (for the spatial-generalisation offset).
-// run() plays one episode through the episode engine (pipeline::run_rollout) and asks the judge.
+// run() plays one episode through the episode engine (pipeline::RolloutStepper, played by
+// pipeline::play) and asks the judge; begin_episode() hands the same episode out to be stepped.
 // The task's geometry (its start area and the support surface the IK keeps the hand off) comes
 // from sim::SimTask, the same on the robot as in the simulator. sim_session.hpp builds a session
 // in the MuJoCo scene.
@@ -215,24 +216,76 @@ class TaskSession {
     return out;
   }
 
+  /// One episode of the session played step by step: the episode engine (pipeline::RolloutStepper)
+  /// with the session's plan, IK, tracker and judge. run() plays it with a residual policy; a caller
+  /// that picks every residual itself (hudor's Python environment) steps it. The session must
+  /// outlive it, and plays one episode at a time.
+  class SteppedEpisode {
+   public:
+    using Stepper = pipeline::RolloutStepper<Env, retarget::TableClearanceIk<Robot>, Tracker>;
+
+    /// Resets the scene to objects and brings the hand to the first replayed targets (with the
+    /// detected object's offset when spatial_offset); correction_m as run()'s.
+    SteppedEpisode(TaskSession& session, const std::vector<env::ObjectPose>& objects, bool spatial_offset, const std::string& what,
+                   const TipPositions<Robot>& correction_m)
+        : session_(session), what_(what) {
+      if (spatial_offset) offset_m_ = session.detected_offset(objects, what);
+      plan_.q_home = session.q_home_;
+      plan_.objects = objects;
+      plan_.targets = session.targets_;
+      plan_.offset_m = offset_m_;
+      plan_.correction_m = correction_m;
+      ik_.emplace(session.ik(objects));
+      observer_.emplace(session.make_tracker(), session.observer_options_, session.steps());
+      stepper_.emplace(*session.safety_, plan_, *ik_, *observer_, [this](const Env& env) { session_.judge_.observe(env, trace_); }, what_);
+    }
+    SteppedEpisode(const SteppedEpisode&) = delete;
+    SteppedEpisode& operator=(const SteppedEpisode&) = delete;
+
+    [[nodiscard]] Stepper& stepper() { return *stepper_; }
+    [[nodiscard]] const Stepper& stepper() const { return *stepper_; }
+    /// The offset applied to every replayed target (robot base frame, m).
+    [[nodiscard]] const Eigen::Vector3d& offset_m() const { return offset_m_; }
+    /// The judge's states so far.
+    [[nodiscard]] const env::TaskTrace& trace() const { return trace_; }
+
+    /// Once every step is taken: the episode, judged. Throws pipeline::PipelineError before.
+    [[nodiscard]] Episode<Robot> finish() {
+      Episode<Robot> out;
+      out.rollout = stepper_->finish();
+      out.offset_m = offset_m_;
+      out.trace = std::move(trace_);
+      out.result = session_.judge_.judge(out.trace, env::JudgeRequest{what_, observer_->motion().template cast<double>()});
+      return out;
+    }
+
+   private:
+    TaskSession& session_;
+    std::string what_;
+    Eigen::Vector3d offset_m_ = Eigen::Vector3d::Zero();
+    pipeline::RolloutPlan<Robot> plan_;
+    env::TaskTrace trace_;
+    std::optional<retarget::TableClearanceIk<Robot>> ik_;
+    std::optional<pipeline::ObjectObserver<Tracker>> observer_;
+    std::optional<Stepper> stepper_;  // last: it refers to the members above
+  };
+
+  /// Starts one episode from objects, to be stepped (SteppedEpisode).
+  [[nodiscard]] std::unique_ptr<SteppedEpisode> begin_episode(const std::vector<env::ObjectPose>& objects, bool spatial_offset,
+                                                              const std::string& what,
+                                                              const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero()) {
+    return std::make_unique<SteppedEpisode>(*this, objects, spatial_offset, what, correction_m);
+  }
+
   /// Plays one episode from objects (policy null for the open-loop replay); correction_m: a constant
   /// correction of the fingertip targets from step 1 on (pipeline::RolloutPlan::correction_m).
   [[nodiscard]] Episode<Robot> run(const std::vector<env::ObjectPose>& objects, pipeline::ResidualPolicyFor<Robot>* policy,
                                    pipeline::ResidualMode mode, bool spatial_offset, const std::string& what,
                                    const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero()) {
-    Episode<Robot> out;
-    if (spatial_offset) out.offset_m = detected_offset(objects, what);
-    pipeline::RolloutPlan<Robot> plan;
-    plan.q_home = q_home_;
-    plan.objects = objects;
-    plan.targets = targets_;
-    plan.offset_m = out.offset_m;
-    plan.correction_m = correction_m;
-    pipeline::ObjectObserver<Tracker> observer(make_tracker(), observer_options_, steps());
-    out.rollout = pipeline::run_rollout(*safety_, plan, ik(objects), observer, policy, mode,
-                                        [&](const Env& env) { judge_.observe(env, out.trace); }, what);
-    out.result = judge_.judge(out.trace, env::JudgeRequest{what, observer.motion().template cast<double>()});
-    return out;
+    if (mode != pipeline::ResidualMode::replay && policy == nullptr) throw pipeline::PipelineError(what + ": a policy mode without a policy");
+    const auto episode = begin_episode(objects, spatial_offset, what, correction_m);
+    pipeline::play(episode->stepper(), policy, mode, what);
+    return episode->finish();
   }
 
   /// The safety limits every command passes (replay, training and evaluation alike): the model's

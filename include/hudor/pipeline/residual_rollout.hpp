@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -104,119 +105,202 @@ template <RobotModel Robot>
   return tips.template cast<float>().reshaped();
 }
 
-/// Runs one episode (see the file comment) with ik, any solver with solve(targets, seed, bounds)
-/// -> IkResult (retarget::DampedLeastSquaresIk, retarget::TableClearanceIk, ...), warm-started
-/// from the previous step inside the joint limits and the velocity box; the first configuration
-/// is its solution seeded by retarget::cold_start from home. policy may be null only in
-/// ResidualMode::replay.
-/// after_command(env) is called after the reset and after every command (e.g. to record the
-/// task's success state). Throws PipelineError if the object is not found in frame 0.
+/// One episode (see the file comment) played step by step: the episode engine. The constructor
+/// resets the scene, finds the object with the robot at home and brings the hand to a_r,0 (frame 0);
+/// then each step(residual) commands step t (a_r,t + offset + correction + residual) and tracks the
+/// frame after it, until done(). observation() is what a policy acts on before the next step (after
+/// the last one, the final observation). run_rollout plays a whole episode with a
+/// policy::ResidualPolicy; a caller that chooses the residuals itself (a Python policy, a gym-style
+/// environment) drives the same steps.
+/// ik: any solver with solve(targets, seed, bounds) -> IkResult (retarget::DampedLeastSquaresIk,
+/// retarget::TableClearanceIk, ...), warm-started from the previous step inside the joint limits and
+/// the velocity box; the first configuration is its solution seeded by retarget::cold_start from
+/// home. after_command(env) is called after the reset and after every command (e.g. to record the
+/// task's success state). safety, plan, ik and observer must outlive the stepper.
+template <class Env, class Ik, class Tracker>
+  requires env::Environment<Env>
+class RolloutStepper {
+ public:
+  using Robot = typename Env::Robot;
+  using Observation = policy::ResidualObservation<float, Robot::num_tips>;
+  using Residual = Eigen::Matrix<double, 3 * Robot::num_tips, 1>;  ///< stacked per tip, robot base frame, m
+  using AfterCommand = std::function<void(const Env&)>;
+
+  /// Throws PipelineError for a plan of fewer than 2 steps, or when the object is not found in frame 0.
+  RolloutStepper(env::SafetyLayer<Env>& safety, const RolloutPlan<Robot>& plan, const Ik& ik, ObjectObserver<Tracker>& observer,
+                 AfterCommand after_command, std::string what = "episode")
+      : safety_(safety), plan_(plan), ik_(ik), observer_(observer), after_command_(std::move(after_command)), what_(std::move(what)),
+        steps_(static_cast<int>(plan.targets.size())), limits_(retarget::JointBounds<Robot>::from_model()) {
+    if (steps_ < 2) throw PipelineError(what_ + ": the plan has " + std::to_string(steps_) + " steps, needs at least 2");
+    const env::SafetyLimits<Robot>& safe = safety_.limits();
+    max_step_ = 0.95 * safe.max_velocity * safe.control_period_s;
+    out_.residual_m.setZero(3 * Robot::num_tips, steps_ - 1);
+    safety_.reset({plan_.q_home, plan_.objects});
+    // The object is found with the robot at home (nothing in front of it); the record starts once
+    // the hand is at a_r,0.
+    timed(out_.times.tracking_s, [&] { observer_.begin(grab(), what_); });
+    // The first configuration from home (a cold start with reproducible restarts), refined by ik.
+    Configuration<Robot> q0;
+    timed(out_.times.ik_s, [&] {
+      const TipPositions<Robot> first_targets = offset_tips(plan_.targets.front());
+      const auto first = ik_.solve(first_targets, retarget::cold_start<Robot>(first_targets, plan_.q_home), limits_);
+      q0 = first.q;
+      out_.min_clearance_m = std::min(out_.min_clearance_m, static_cast<double>(first.clearance_m));
+    });
+    timed(out_.times.physics_s, [&] { safety_.reset({q0, plan_.objects}); });
+    after_command_(safety_.inner());
+    out_.commanded_tips_m.setZero(3 * Robot::num_tips, steps_);
+    out_.measured_tips_m.setZero(3 * Robot::num_tips, steps_);
+    measured_ = Robot::tip_positions(safety_.observe().q);
+    out_.commanded_tips_m.col(0) = offset_tips(plan_.targets.front()).reshaped();
+    out_.measured_tips_m.col(0) = measured_.reshaped();
+    out_.frames.reserve(static_cast<std::size_t>(steps_));
+    out_.frames.push_back(grab());
+    timed(out_.times.tracking_s, [&] {
+      observer_.add(out_.frames.back(), false);
+      observer_.rebase();
+    });
+    q_prev_ = safety_.hold_target();
+    observe_next();
+  }
+  RolloutStepper(const RolloutStepper&) = delete;
+  RolloutStepper& operator=(const RolloutStepper&) = delete;
+
+  /// The plan's length T: T - 1 steps follow frame 0.
+  [[nodiscard]] int steps() const { return steps_; }
+  /// The next step's index t (1 .. T-1); T once every step has been taken.
+  [[nodiscard]] int next_step() const { return t_; }
+  [[nodiscard]] bool done() const { return t_ >= steps_; }
+  /// obs_t, what the policy acts on before step t (after the last step, the final observation).
+  [[nodiscard]] const Observation& observation() const { return out_.observations.back(); }
+  /// The episode so far (its frames, commands, measurements; the tracks are filled by finish()).
+  [[nodiscard]] const RolloutRecord<Robot>& record() const { return out_; }
+  /// The timing of the episode's parts, the policy's included (its caller times it).
+  [[nodiscard]] RolloutTimes& times() { return out_.times; }
+
+  /// Commands step t with the replayed targets alone (the open-loop replay).
+  void step() { command(nullptr); }
+  /// Commands step t with a_r,t + offset + correction + residual; residual finite (the caller's
+  /// check: the policy's residual is within its limit, a Python one is checked where it enters).
+  void step(const Residual& residual_m) { command(&residual_m); }
+
+  /// The episode's record with the object's tracks; the stepper is spent. Throws PipelineError when
+  /// steps remain.
+  [[nodiscard]] RolloutRecord<Robot> finish() {
+    if (!done())
+      throw PipelineError(what_ + ": finish() after " + std::to_string(t_ - 1) + " of " + std::to_string(steps_ - 1) + " steps");
+    out_.tracks = observer_.tracks();
+    return std::move(out_);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  template <class F>
+  static void timed(double& acc, F&& f) {
+    const auto t0 = Clock::now();
+    f();
+    acc += seconds_since(t0);
+  }
+  [[nodiscard]] TipPositions<Robot> offset_tips(const TipPositions<Robot>& tips) const {
+    return TipPositions<Robot>(tips.colwise() + plan_.offset_m);
+  }
+  [[nodiscard]] cv::Mat grab() {
+    cv::Mat bgr;
+    timed(out_.times.render_s, [&] { to_bgr(safety_.camera_frame().image, bgr); });
+    return bgr;
+  }
+  // obs_t for the next step t (the final observation once done), appended to the record.
+  void observe_next() {
+    Observation obs;
+    const int k = std::min(t_, steps_ - 1);
+    obs.fingertips = stacked<Robot>(measured_);
+    obs.fingertip_change = stacked<Robot>(plan_.targets[static_cast<std::size_t>(k)]) -
+                           stacked<Robot>(plan_.targets[static_cast<std::size_t>(std::max(0, k - 1))]);
+    obs.object_centroid = observer_.centroid();
+    obs.object_motion = observer_.motion();
+    out_.observations.push_back(obs);
+  }
+
+  void command(const Residual* residual_m) {
+    if (done()) throw PipelineError(what_ + ": a step after the last of " + std::to_string(steps_ - 1));
+    const int t = t_;
+    TipPositions<Robot> targets = offset_tips(plan_.targets[static_cast<std::size_t>(t)]) + plan_.correction_m;
+    if (residual_m != nullptr) {
+      out_.residual_m.col(t - 1) = *residual_m;
+      targets += residual_m->reshaped(3, Robot::num_tips);
+    }
+    retarget::JointBounds<Robot> box;
+    box.lower = limits_.lower.cwiseMax(q_prev_ - max_step_);
+    box.upper = limits_.upper.cwiseMin(q_prev_ + max_step_);
+    retarget::IkResult<Robot> result;
+    timed(out_.times.ik_s, [&] { result = ik_.solve(targets, q_prev_, box); });
+    out_.ik_not_converged += result.status != retarget::IkStatus::converged;
+    out_.worst_ik_residual_m = std::max(out_.worst_ik_residual_m, static_cast<double>(result.residual_m));
+    out_.min_clearance_m = std::min(out_.min_clearance_m, static_cast<double>(result.clearance_m));
+    timed(out_.times.physics_s, [&] {
+      const auto& report = safety_.send_joint_targets(result.q);
+      if (report.refused()) out_.refusals.push_back(what_ + ": command " + std::to_string(commands_) + ": " + report.describe());
+    });
+    ++commands_;
+    after_command_(safety_.inner());
+    q_prev_ = safety_.hold_target();
+    measured_ = Robot::tip_positions(safety_.observe().q);
+    out_.commanded_tips_m.col(t) = targets.reshaped();
+    out_.measured_tips_m.col(t) = measured_.reshaped();
+    out_.frames.push_back(grab());
+    timed(out_.times.tracking_s, [&] { observer_.add(out_.frames.back()); });
+    ++t_;
+    observe_next();
+  }
+
+  env::SafetyLayer<Env>& safety_;
+  const RolloutPlan<Robot>& plan_;
+  const Ik& ik_;
+  ObjectObserver<Tracker>& observer_;
+  AfterCommand after_command_;
+  std::string what_;
+  int steps_;
+  retarget::JointBounds<Robot> limits_;
+  Configuration<Robot> max_step_;
+  RolloutRecord<Robot> out_;
+  TipPositions<Robot> measured_;
+  Configuration<Robot> q_prev_;
+  long commands_ = 0;
+  int t_ = 1;
+};
+
+/// Plays the rest of stepper's episode with policy (null only in ResidualMode::replay): at each
+/// step the policy's residual (its mean action in eval) or none. The one loop every episode runs.
+template <class Stepper, int Tips>
+void play(Stepper& stepper, policy::ResidualPolicy<float, Tips>* policy, ResidualMode mode, const std::string& what = "episode") {
+  if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
+  if (mode != ResidualMode::replay) policy->begin_episode();
+  while (!stepper.done()) {
+    if (mode == ResidualMode::replay) {
+      stepper.step();
+      continue;
+    }
+    // The policy's a = a_r + residual, rebuilt in double from its (float) residual.
+    const auto t0 = std::chrono::steady_clock::now();
+    static_cast<void>(policy->act(stepper.observation(), mode == ResidualMode::eval));
+    stepper.times().policy_s += seconds_since(t0);
+    stepper.step(policy->residual().template cast<double>());
+  }
+}
+
+/// Runs one episode (RolloutStepper) with a policy (play): the episode's record. policy may be null
+/// only in ResidualMode::replay. Throws PipelineError if the object is not found in frame 0.
 template <class Env, class Ik, class Tracker, class AfterCommand>
   requires env::Environment<Env>
 [[nodiscard]] RolloutRecord<typename Env::Robot> run_rollout(env::SafetyLayer<Env>& safety, const RolloutPlan<typename Env::Robot>& plan,
                                                              const Ik& ik, ObjectObserver<Tracker>& observer, ResidualPolicyFor<typename Env::Robot>* policy,
                                                              ResidualMode mode, AfterCommand&& after_command,
                                                              const std::string& what = "episode") {
-  using Robot = typename Env::Robot;
-  using Clock = std::chrono::steady_clock;
-  if (plan.targets.size() < 2) throw PipelineError(what + ": the plan has " + std::to_string(plan.targets.size()) + " steps, needs at least 2");
   if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
-  RolloutRecord<Robot> out;
-  const int steps = static_cast<int>(plan.targets.size());
-  out.residual_m.setZero(3 * Robot::num_tips, steps - 1);
-  const retarget::JointBounds<Robot> limits = retarget::JointBounds<Robot>::from_model();
-  const env::SafetyLimits<Robot>& safe = safety.limits();
-  const Configuration<Robot> max_step = 0.95 * safe.max_velocity * safe.control_period_s;
-  const auto offset_tips = [&](const TipPositions<Robot>& tips) {
-    return TipPositions<Robot>(tips.colwise() + plan.offset_m);
-  };
-  const auto timed = [](double& acc, auto&& f) {
-    const auto t0 = Clock::now();
-    f();
-    acc += seconds_since(t0);
-  };
-  long commands = 0;
-  const auto send = [&](const Configuration<Robot>& q) {
-    timed(out.times.physics_s, [&] {
-      const auto& report = safety.send_joint_targets(q);
-      if (report.refused()) out.refusals.push_back(what + ": command " + std::to_string(commands) + ": " + report.describe());
-    });
-    ++commands;
-    after_command(safety.inner());
-  };
-  const auto grab = [&] {
-    cv::Mat bgr;
-    timed(out.times.render_s, [&] { to_bgr(safety.camera_frame().image, bgr); });
-    return bgr;
-  };
-
-  safety.reset({plan.q_home, plan.objects});
-  // The object is found with the robot at home (nothing in front of it); the record starts once
-  // the hand is at a_r,0.
-  timed(out.times.tracking_s, [&] { observer.begin(grab(), what); });
-  // The first configuration from home (a cold start with reproducible restarts), refined by ik.
-  Configuration<Robot> q0;
-  timed(out.times.ik_s, [&] {
-    const TipPositions<Robot> first_targets = offset_tips(plan.targets.front());
-    const auto first = ik.solve(first_targets, retarget::cold_start<Robot>(first_targets, plan.q_home), limits);
-    q0 = first.q;
-    out.min_clearance_m = std::min(out.min_clearance_m, static_cast<double>(first.clearance_m));
-  });
-  timed(out.times.physics_s, [&] { safety.reset({q0, plan.objects}); });
-  after_command(safety.inner());
-  out.commanded_tips_m.setZero(3 * Robot::num_tips, steps);
-  out.measured_tips_m.setZero(3 * Robot::num_tips, steps);
-  TipPositions<Robot> measured = Robot::tip_positions(safety.observe().q);
-  out.commanded_tips_m.col(0) = offset_tips(plan.targets.front()).reshaped();
-  out.measured_tips_m.col(0) = measured.reshaped();
-  out.frames.reserve(static_cast<std::size_t>(steps));
-  out.frames.push_back(grab());
-  timed(out.times.tracking_s, [&] {
-    observer.add(out.frames.back(), false);
-    observer.rebase();
-  });
-
-  const auto observation = [&](int t) {
-    policy::ResidualObservation<float, Robot::num_tips> obs;
-    const int k = std::min(t, steps - 1);
-    obs.fingertips = stacked<Robot>(measured);
-    obs.fingertip_change = stacked<Robot>(plan.targets[static_cast<std::size_t>(k)]) -
-                           stacked<Robot>(plan.targets[static_cast<std::size_t>(std::max(0, k - 1))]);
-    obs.object_centroid = observer.centroid();
-    obs.object_motion = observer.motion();
-    return obs;
-  };
-  if (policy != nullptr && mode != ResidualMode::replay) policy->begin_episode();
-  Configuration<Robot> q_prev = safety.hold_target();
-  for (int t = 1; t < steps; ++t) {
-    const policy::ResidualObservation<float, Robot::num_tips> obs = observation(t);
-    out.observations.push_back(obs);
-    TipPositions<Robot> targets = offset_tips(plan.targets[static_cast<std::size_t>(t)]) + plan.correction_m;
-    if (mode != ResidualMode::replay) {
-      // The policy's a = a_r + residual, rebuilt in double from its (float) residual.
-      timed(out.times.policy_s, [&] { static_cast<void>(policy->act(obs, mode == ResidualMode::eval)); });
-      out.residual_m.col(t - 1) = policy->residual().template cast<double>();
-      targets += out.residual_m.col(t - 1).reshaped(3, Robot::num_tips);
-    }
-    retarget::JointBounds<Robot> box;
-    box.lower = limits.lower.cwiseMax(q_prev - max_step);
-    box.upper = limits.upper.cwiseMin(q_prev + max_step);
-    retarget::IkResult<Robot> result;
-    timed(out.times.ik_s, [&] { result = ik.solve(targets, q_prev, box); });
-    out.ik_not_converged += result.status != retarget::IkStatus::converged;
-    out.worst_ik_residual_m = std::max(out.worst_ik_residual_m, static_cast<double>(result.residual_m));
-    out.min_clearance_m = std::min(out.min_clearance_m, static_cast<double>(result.clearance_m));
-    send(result.q);
-    q_prev = safety.hold_target();
-    measured = Robot::tip_positions(safety.observe().q);
-    out.commanded_tips_m.col(t) = targets.reshaped();
-    out.measured_tips_m.col(t) = measured.reshaped();
-    out.frames.push_back(grab());
-    timed(out.times.tracking_s, [&] { observer.add(out.frames.back()); });
-  }
-  out.observations.push_back(observation(steps));
-  out.tracks = observer.tracks();
-  return out;
+  RolloutStepper<Env, Ik, Tracker> stepper(safety, plan, ik, observer, std::forward<AfterCommand>(after_command), what);
+  play(stepper, policy, mode, what);
+  return stepper.finish();
 }
 
 }  // namespace hudor::pipeline
