@@ -9,6 +9,13 @@
 #include "hudor/retarget/error.hpp"
 #include "hudor/reward/error.hpp"
 #include "hudor/tracking/error.hpp"
+#ifdef HUDOR_PYTHON_WITH_SIM
+#include "hudor/env/environment.hpp"
+#include "hudor/experiment/error.hpp"
+#include "hudor/pipeline/error.hpp"
+#include "hudor/policy/error.hpp"
+#include "hudor/sim/error.hpp"
+#endif
 
 namespace hudor::python {
 
@@ -16,6 +23,9 @@ void bind_jaco_allegro(py::module_& kinematics);
 void bind_allegro_hand_right(py::module_& kinematics);
 void bind_kinova_j2n6s300(py::module_& kinematics);
 void bind_kinova_j2n6s300_gripper(py::module_& kinematics);
+#ifdef HUDOR_PYTHON_WITH_SIM
+void bind_env(py::module_& env);  // env.cpp: the task session (with the simulator only)
+#endif
 
 void bind_kinematics(py::module_& kinematics) {
   bind_jaco_allegro(kinematics);
@@ -50,4 +60,13 @@ PYBIND11_MODULE(_hudor, m) {
   hp::bind_tracking(tracking);
   py::module_ reward = m.def_submodule("reward", "Object motion, HuDOR's reward, Sinkhorn, Point-OT and Image-OT.");
   hp::bind_reward(reward);
+#ifdef HUDOR_PYTHON_WITH_SIM
+  py::module_ env = m.def_submodule("env", "The task session in its MuJoCo scene, stepped from Python (hudor.env.TaskEnv).");
+  hudor::python::register_error<hudor::experiment::ExperimentError>(m, "ExperimentError", error);
+  hudor::python::register_error<hudor::pipeline::PipelineError>(m, "PipelineError", error);
+  hudor::python::register_error<hudor::policy::PolicyError>(m, "PolicyError", error);
+  hudor::python::register_error<hudor::env::EnvError>(m, "EnvError", error);
+  hudor::python::register_error<hudor::sim::SimError>(m, "SimError", error);
+  hp::bind_env(env);
+#endif
 }

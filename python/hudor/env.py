@@ -1,0 +1,208 @@
+"""The task session (the one hudor-train and hudor-eval run in) as an environment with gymnasium's API,
+without importing gymnasium (Debian has none):
+
+    env = hudor.env.TaskEnv("runs/demo/paper_sliding/demo")       # the demonstration folder
+    obs, info = env.reset(seed=3)
+    obs, reward, terminated, truncated, info = env.step(residual)  # until terminated or truncated
+    env.render(); env.close()
+
+An episode replays the demonstration's fingertip targets a_r (one step per control period, 5 Hz):
+an action is the residual added to them at one step, in metres, robot base frame, three axes per
+fingertip (index, middle, ring, thumb), within the task's residual limit on the axes its exploration
+mask explores and 0 on the others (action_space). Every command passes the session's safety layer
+(joint and velocity limits, workspace, watchdog). An action outside the space, of the wrong shape
+or with a NaN is refused with a ValueError, never clamped. The observation is the residual policy's
+(observation_space): the measured fingertips (12), the change of the replayed targets (12), the
+object's centroid (2, image fractions) and its tracked motion since frame 0 (3).
+
+The reward is the paper's: computed when the episode ends, from the object's tracks through the
+whole rollout against the human video (the session's reward: hudor, point_ot or image_ot, raw, not
+auto-scaled; hudor.reward.EpisodeRewardScaler scales as the reference does). Every step but the last
+returns 0; the last returns the episode's total, and its info["rewards"] the reward of each step
+(step t gets frame t's), which is how hudor-train assigns them. The episode ends after the
+demonstration's length: truncated (a time limit) or, for a task whose file says
+training.episode_end = "terminal", terminated.
+
+hudor.env.evaluate(policy, task) plays hudor-eval's protocol with any callable policy
+(observation -> residual) and returns its rows, the same as hudor-eval's JSON rows.
+"""
+import os
+import pathlib
+
+import numpy as np
+
+from . import _hudor
+
+_native = getattr(_hudor, "env", None)
+DATA = pathlib.Path(__file__).resolve().parent / "data"
+
+
+class Box:
+    """A box of numpy values, as gymnasium.spaces.Box describes one: shape, dtype, low and high."""
+
+    def __init__(self, low, high, dtype=np.float64):
+        self.dtype = np.dtype(dtype)
+        self.low = np.asarray(low, dtype=self.dtype)
+        self.high = np.asarray(high, dtype=self.dtype)
+        if self.low.shape != self.high.shape:
+            raise ValueError(f"Box: low {self.low.shape} and high {self.high.shape} differ in shape")
+        self.shape = self.low.shape
+        for a in (self.low, self.high):
+            a.setflags(write=False)
+
+    def contains(self, x):
+        x = np.asarray(x)
+        return x.shape == self.shape and bool(np.all(np.isfinite(x))) and bool(np.all((x >= self.low) & (x <= self.high)))
+
+    def sample(self, rng=None):
+        """A point drawn uniformly in the box (an unbounded axis: normal)."""
+        rng = rng if rng is not None else np.random.default_rng()
+        finite = np.isfinite(self.low) & np.isfinite(self.high)
+        out = np.where(finite, rng.uniform(np.where(finite, self.low, 0), np.where(finite, self.high, 0)), rng.standard_normal(self.shape))
+        return out.astype(self.dtype)
+
+    def __repr__(self):
+        return f"Box(shape={self.shape}, dtype={self.dtype}, low={self.low.min()}..{self.low.max()}, high={self.high.min()}..{self.high.max()})"
+
+
+def _require_sim():
+    if _native is None:
+        raise _hudor.Error("hudor.env needs the simulator: this hudor was built without MuJoCo")
+
+
+# The named start sets, start i at seed base + i: hudor-eval's protocol (test) and a training run's
+# validation starts (dev), the C++ constants (experiment/run_config.hpp).
+START_SETS = {"test": _native.eval_seed, "dev": _native.validation_seed} if _native is not None else {}
+
+
+class TaskEnv:
+    """A task's session in simulation as an environment with gymnasium's API (see the module's text).
+
+    demo: the demonstration folder; task: its task (default: the one the demonstration names);
+    reward: hudor | point_ot | image_ot; offset: apply the detected object's offset (the spatial
+    generalisation, as hudor-eval); area_scale: the start area scaled about its centre;
+    environment: "sim" (the task's MuJoCo scene). tasks_dir and robot_urdf default to the copies
+    packaged with hudor (tasks/, robots/jaco_allegro.urdf)."""
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(self, demo, task="", reward="hudor", offset=True, area_scale=1.0, grid_size=50, tasks_dir=None, robot_urdf=None,
+                 environment="sim", render_mode=None):
+        if environment != "sim":
+            raise ValueError(f"TaskEnv: environment '{environment}': this hudor has the simulated environment ('sim') only")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"TaskEnv: render_mode '{render_mode}', expected None or 'rgb_array'")
+        _require_sim()
+        self._session = _native.SimSession(os.fspath(demo), os.fspath(tasks_dir or DATA / "tasks"), os.fspath(robot_urdf or DATA / "jaco_allegro.urdf"),
+                                           task, grid_size, 0, reward)
+        self.render_mode = render_mode
+        self.offset = bool(offset)
+        self.area_scale = float(area_scale)
+        self.task = self._session.task
+        self.metadata = dict(TaskEnv.metadata, render_fps=self._session.control_rate_hz)
+        bound = self._session.residual_limit_m * self._session.exploration_mask
+        self.action_space = Box(-bound, bound, np.float64)
+        n = self._session.observation_size
+        self.observation_space = Box(np.full(n, -np.inf), np.full(n, np.inf), np.float32)
+        self.max_episode_steps = self._session.steps - 1
+        self._rng = np.random.default_rng()
+        self._terminal_end = self._session.terminal_episode_end
+        self._closed = False
+
+    @property
+    def session(self):
+        """The compiled session (hudor._hudor.env.SimSession)."""
+        return self._session
+
+    def reset(self, seed=None, options=None):
+        """Starts an episode: (observation, info). seed: the start's seed (its objects drawn over the
+        task's area, reproducibly; the same seed and actions give the same episode). Without one the
+        next seed of the environment's own generator is taken. options: {"start": "demo"} starts from
+        the demonstration's objects; {"start_set": "test" | "dev", "index": i} from start i of a
+        named set (seed base + i); {"offset": bool} overrides the environment's."""
+        self._check_open()
+        options = dict(options or {})
+        unknown = set(options) - {"start", "start_set", "index", "offset"}
+        if unknown:
+            raise ValueError(f"reset: unknown options {sorted(unknown)} (start, start_set, index, offset)")
+        offset = bool(options.get("offset", self.offset))
+        if options.get("start") == "demo":
+            start = None
+        elif "start_set" in options:
+            name = options["start_set"]
+            if name not in START_SETS:
+                raise ValueError(f"reset: start_set '{name}', expected one of {sorted(START_SETS)}")
+            start = START_SETS[name] + int(options.get("index", 0))
+        elif "start" in options:
+            raise ValueError(f"reset: start '{options['start']}', expected 'demo'")
+        elif seed is not None:
+            if int(seed) < 0:
+                raise ValueError(f"reset: seed {seed} must not be negative")
+            start = int(seed)
+            self._rng = np.random.default_rng(start)
+        else:
+            start = int(self._rng.integers(0, 2**31))
+        obs = self._session.begin(start, self.area_scale, offset)
+        return obs, {"seed": start, "step": 0, "offset": offset}
+
+    def step(self, action):
+        """Commands the residual for the next step: (observation, reward, terminated, truncated, info)."""
+        self._check_open()
+        if not self._session.in_episode:
+            raise ValueError("step: no episode in progress (call reset first)")
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(f"step: action shape {action.shape}, expected {self.action_space.shape}")
+        obs, done = self._session.step(action)  # checked against the bounds there: refused, never clamped
+        info = {"step": self._session.next_step - 1 if not done else self.max_episode_steps}
+        if not done:
+            return obs, 0.0, False, False, info
+        result = self._session.finish()
+        rewards = result["rewards"][1:]  # frame t's reward belongs to step t
+        info.update(result, rewards=rewards, frame_rewards=result["rewards"])
+        return obs, float(rewards.sum()), self._terminal_end, not self._terminal_end, info
+
+    def render(self):
+        """The camera's latest frame (H, W, 3) uint8 RGB (render_mode 'rgb_array'), else None."""
+        self._check_open()
+        return self._session.frame() if self.render_mode == "rgb_array" else None
+
+    def close(self):
+        if not self._closed:
+            self._session.close()
+            self._closed = True
+
+    def checkpoint_policy(self, runs, method="hudor", checkpoint="best"):
+        """The policy a hudor-train run left in runs/<method>/ (checked against this session: task,
+        demonstration, reward), as a callable observation -> residual (its actor's mean action)."""
+        self._check_open()
+        return self._session.checkpoint_policy(os.fspath(runs), method, checkpoint)
+
+    def _check_open(self):
+        if self._closed:
+            raise ValueError("TaskEnv: closed")
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def evaluate(policy, task, starts="test", configs=10, method="python", area_scale=1.0, offset=True):
+    """hudor-eval's protocol with a Python policy: every start of the set (configs of them) played once
+    with residual = policy(observation) at each step (None: the open-loop replay), judged by the
+    task; returns its rows (one: the method's), as hudor-eval's JSON rows. task: a TaskEnv, or a
+    demonstration folder (a TaskEnv is made for it). A policy with begin_episode() is told of each
+    episode's start; its episodes_trained and checkpoint attributes, when it has them, go into the row."""
+    import json
+
+    if starts != "test":
+        raise ValueError(f"evaluate: starts '{starts}': hudor-eval's protocol plays the test starts (seeds {START_SETS['test']}..)")
+    env = task if isinstance(task, TaskEnv) else TaskEnv(task, area_scale=area_scale, offset=offset)
+    try:
+        row = env.session.evaluate(policy, "replay" if policy is None else method, int(configs), float(area_scale), bool(offset))
+    finally:
+        if env is not task:
+            env.close()
+    return [json.loads(row)]
