@@ -15,7 +15,7 @@
 
 #include "hudor/core/cleanup.hpp"
 #include "hudor/core/files.hpp"
-#include "hudor/experiment/app_main.hpp"
+#include "hudor/core/app_main.hpp"
 #include "hudor/retarget/calibration.hpp"
 #include "hudor/ros/demonstration_recorder.hpp"
 
@@ -26,7 +26,7 @@ constexpr const char* k_usage =
     " [--fingertips TOPIC] [--image TOPIC] [--camera-info TOPIC] [--force]";
 
 int run(int argc, char** argv) {
-  const hudor::experiment::Arguments args(argc, argv, {"--out", "--calibration", "--duration", "--wait", "--task", "--fingertips", "--image", "--camera-info"},
+  const hudor::Arguments args(argc, argv, {"--out", "--calibration", "--duration", "--wait", "--task", "--fingertips", "--image", "--camera-info"},
                                     {"--force"});
   hudor::ros::RecorderOptions options;
   const std::filesystem::path out = args.required("--out");
@@ -35,8 +35,9 @@ int run(int argc, char** argv) {
   options.fingertip_topic = args.text("--fingertips", options.fingertip_topic);
   options.camera.image = args.text("--image", options.camera.image);
   options.camera.info = args.text("--camera-info", options.camera.info);
-  const double duration_s = args.positive("--duration", 1e9);
-  const double wait_s = args.positive("--wait", 30.0);
+  const double duration_s = args.has("--duration") ? args.positive_at_most("--duration", 0, hudor::SizeBounds::duration_s) : 1e9;  // default: until Ctrl-C
+  const double wait_s = args.positive_at_most("--wait", 30.0, hudor::SizeBounds::duration_s);
+  hudor::check_output_not_input<hudor::ros::RosError>(out, "--out", args.required("--calibration"), "--calibration", true);
   hudor::StagedDirectory staged(out, args.has("--force"), "--out");
   options.out_dir = staged.path();
 
@@ -71,4 +72,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return hudor::experiment::run_main("hudor-record-demo", k_usage, argc, argv, run, hudor::experiment::Signals::stop_at_safe_point); }
+int main(int argc, char** argv) { return hudor::run_main("hudor-record-demo", k_usage, argc, argv, run, hudor::Signals::stop_at_safe_point); }

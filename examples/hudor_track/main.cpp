@@ -2,7 +2,7 @@
 //
 //   hudor-track --video FILE (--mask PNG | --hsv H,S,V:H,S,V) [--grid G | --points N] [--rate HZ]
 //               [--tracker rigid|lk|redetect] [--motion similarity|homography] [--overlay FILE.mp4]
-//               [--contact-sheet FILE.png] --out tracks.npy
+//               [--contact-sheet FILE.png] [--force] --out tracks.npy
 //
 // Writes tracks.npy (float32, (T, N, 2), pixels) and tracks.vis.npy (bool, (T, N)). A frame with no
 // point visible is one where the object's position is unknown; --tracker redetect (the rigid
@@ -21,7 +21,7 @@
 #include <opencv2/core/utils/logger.hpp>
 
 #include <hudor/core/files.hpp>
-#include <hudor/experiment/app_main.hpp>
+#include <hudor/core/app_main.hpp>
 #include <hudor/tracking/mask.hpp>
 #include <hudor/tracking/overlay.hpp>
 #include <hudor/tracking/query_points.hpp>
@@ -32,12 +32,12 @@
 namespace {
 
 using hudor::tracking::TrackingError;
-namespace ex = hudor::experiment;
 
 constexpr std::string_view k_usage =
     "usage: hudor-track --video FILE (--mask PNG | --hsv H,S,V:H,S,V) [--grid G | --points N] [--rate HZ]\n"
     "                   [--tracker rigid|lk|redetect] [--motion similarity|homography] [--overlay FILE.mp4]\n"
-    "                   [--contact-sheet FILE.png] --out tracks.npy\n"
+    "                   [--contact-sheet FILE.png] [--force] --out tracks.npy\n"
+    "  --force    replace existing outputs (the tracks pair, the overlay, the contact sheet); never an input\n"
     "  --hsv      object colour range in OpenCV's HSV (H 0-180, S and V 0-255); largest component kept\n"
     "  --grid G   the reference's G x G lattice kept inside the mask (default 100, at most 500)\n"
     "  --points N exactly N points by farthest-point sampling of the mask (at most 10000)\n"
@@ -57,7 +57,7 @@ struct Request {
 };
 
 Request parse(int argc, char** argv) {
-  const ex::Arguments args(argc, argv, {"--video", "--out", "--mask", "--hsv", "--grid", "--points", "--rate", "--overlay", "--contact-sheet", "--motion", "--tracker"}, {});
+  const hudor::Arguments args(argc, argv, {"--video", "--out", "--mask", "--hsv", "--grid", "--points", "--rate", "--overlay", "--contact-sheet", "--motion", "--tracker"}, {"--force"});
   Request a;
   a.video = args.required("--video");
   a.out = args.required("--out");
@@ -66,12 +66,12 @@ Request parse(int argc, char** argv) {
     try {
       a.hsv = hudor::tracking::parse_hsv_range(*v);
     } catch (const TrackingError& e) {
-      throw ex::ArgumentError(std::string("--hsv: ") + e.what());
+      throw hudor::ArgumentError(std::string("--hsv: ") + e.what());
     }
   }
-  if (args.has("--grid")) a.grid = args.integer("--grid", 0, 2, ex::SizeBounds::grid);
-  if (args.has("--points")) a.points = args.integer("--points", 0, 1, ex::SizeBounds::points);
-  if (args.has("--rate")) a.rate_hz = args.positive_at_most("--rate", 0, ex::SizeBounds::rate_hz);
+  if (args.has("--grid")) a.grid = args.integer("--grid", 0, 2, hudor::SizeBounds::grid);
+  if (args.has("--points")) a.points = args.integer("--points", 0, 1, hudor::SizeBounds::points);
+  if (args.has("--rate")) a.rate_hz = args.positive_at_most("--rate", 0, hudor::SizeBounds::rate_hz);
   if (const auto v = args.get("--overlay")) a.overlay = std::filesystem::path(*v);
   if (const auto v = args.get("--contact-sheet")) a.contact_sheet = std::filesystem::path(*v);
   a.tracking.rigid.motion_model = args.choice("--motion", "similarity", {"similarity", "homography"}) == "similarity"
@@ -79,14 +79,30 @@ Request parse(int argc, char** argv) {
                                      : hudor::tracking::MotionModel::homography;
   a.tracking.tracker = hudor::tracking::video_tracker(args.choice("--tracker", "rigid", hudor::tracking::video_tracker_names()));
   a.tracking.prompt = a.hsv;
-  if (a.out.extension() != ".npy") throw ex::ArgumentError("--out '" + a.out.string() + "' must end in .npy");
-  if (a.mask.has_value() == a.hsv.has_value()) throw ex::ArgumentError("give exactly one of --mask and --hsv");
-  if (a.grid && a.points) throw ex::ArgumentError("give at most one of --grid and --points");
-  if (a.tracking.tracker == hudor::tracking::VideoTracker::redetect && !a.hsv) throw ex::ArgumentError("--tracker redetect searches for the object with the --hsv prompt: give --hsv");
-  // Outputs are checked before the tracking, not after it.
-  for (const auto& [flag, path] : {std::pair{"--out", std::optional(a.out)}, std::pair{"--overlay", a.overlay},
-                                   std::pair{"--contact-sheet", a.contact_sheet}})
-    if (path) hudor::check_writable_file<TrackingError>(*path, flag);
+  if (a.out.extension() != ".npy") throw hudor::ArgumentError("--out '" + a.out.string() + "' must end in .npy");
+  if (a.mask.has_value() == a.hsv.has_value()) throw hudor::ArgumentError("give exactly one of --mask and --hsv");
+  if (a.grid && a.points) throw hudor::ArgumentError("give at most one of --grid and --points");
+  if (a.tracking.tracker == hudor::tracking::VideoTracker::redetect && !a.hsv) throw hudor::ArgumentError("--tracker redetect searches for the object with the --hsv prompt: give --hsv");
+  // Every output is checked before the tracking, not after it: writable, of a kind OpenCV writes,
+  // none an input or another output, and an existing one replaced only with --force.
+  std::vector<std::pair<std::string, std::filesystem::path>> outputs{{"--out", a.out}, {"--out", hudor::tracking::visibility_path(a.out)}};
+  if (a.overlay) outputs.emplace_back("--overlay", *a.overlay);
+  if (a.contact_sheet) outputs.emplace_back("--contact-sheet", *a.contact_sheet);
+  std::vector<std::pair<std::string, std::filesystem::path>> inputs{{"--video", a.video}};
+  if (a.mask) inputs.emplace_back("--mask", *a.mask);
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    hudor::check_writable_file<TrackingError>(path, flag);
+    for (const auto& [input_flag, input] : inputs) hudor::check_output_not_input<TrackingError>(path, flag, input, input_flag);
+    for (std::size_t k = 0; k < i; ++k)
+      if (hudor::same_file(path, outputs[k].second))
+        throw TrackingError(flag + " '" + path.string() + "' is also the file of " + outputs[k].first + ": give each output its own file");
+    std::error_code ec;
+    if (!args.has("--force") && std::filesystem::exists(path, ec))
+      throw TrackingError(flag + " '" + path.string() + "' exists: pass --force to replace it, or choose another output");
+  }
+  if (a.overlay) hudor::tracking::check_video_output(*a.overlay, "--overlay");
+  if (a.contact_sheet) hudor::tracking::check_image_output(*a.contact_sheet, "--contact-sheet");
   return a;
 }
 
@@ -121,5 +137,5 @@ int main(int argc, char** argv) {
   // Our own one-line errors say what went wrong; OpenCV's and FFmpeg's logs would bury them.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
-  return ex::run_main("hudor-track", std::string(k_usage), argc, argv, run);
+  return hudor::run_main("hudor-track", std::string(k_usage), argc, argv, run);
 }

@@ -2,15 +2,17 @@
 """A residual policy trained with PyTorch in hudor's simulated paper sliding, with the HuDOR reward.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/train_residual.py --demo DIR [--episodes N]
-        [--seed S] [--evaluate K] [--csv FILE]
+        [--seed S] [--evaluate K] [--starts dev|test] [--csv FILE]
 
 DIR: a demonstration folder (hudor-make-demo --task paper_sliding --out DIR makes one). Each episode
-replays the demonstration's fingertip targets from a new object start (hudor.TaskEnv) while a small
+replays the demonstration's fingertip targets from the next of run S's train starts (hudor.TaskEnv:
+the starts hudor-train --seed S draws) while a small
 network, observation -> Gaussian residual squashed into the task's action space, picks the residual
 of every step; after the episode, the HuDOR reward of each step (info["rewards"]: the object's tracked
 motion against the human's) trains it by REINFORCE with a running baseline. One progress line per
 episode (reward, the task's measure, time, ETA), a CSV log with --csv, and with --evaluate K the
-policy's mean action on K of hudor-eval's starts (hudor.evaluate), printed as hudor-eval's row.
+policy's mean action on K of hudor-eval's starts (hudor.evaluate; the dev starts, where choices are
+made, unless --starts test), printed as hudor-eval's row.
 
 A sketch of what a researcher's own learner plugs into, not hudor's DrQ-v2 (hudor-train): a few
 episodes show it running, they do not make it good.
@@ -32,6 +34,7 @@ def main():
     parser.add_argument("--lr", type=float, default=3e-3)
     parser.add_argument("--std", type=float, default=0.5, help="exploration: the Gaussian's std before squashing")
     parser.add_argument("--evaluate", type=int, default=0, help="then evaluate the mean action on this many of hudor-eval's starts")
+    parser.add_argument("--starts", choices=["dev", "test"], default="dev", help="the start set of --evaluate (test: for a table only)")
     parser.add_argument("--csv", help="one row per episode")
     args = parser.parse_args()
     if args.episodes < 1:
@@ -57,7 +60,7 @@ def main():
     start = time.monotonic()
     for episode in range(args.episodes):
         t0 = time.monotonic()
-        obs, _ = env.reset(seed=args.seed * 100000 + episode)
+        obs, _ = env.reset(seed=args.seed if episode == 0 else None)  # run S's train starts 1, 2, ..
         log_probs, done = [], False
         while not done:
             mean = net(torch.as_tensor(obs))
@@ -91,8 +94,8 @@ def main():
             with torch.no_grad():
                 return (torch.tanh(net(torch.as_tensor(observation))) * bound).double().numpy()
 
-        row = hudor.evaluate(mean_action, env, configs=args.evaluate, method="torch_reinforce")[0]
-        print(f"evaluation on {row['evaluations']} of hudor-eval's starts: {row['successes']} successes, "
+        row = hudor.evaluate(mean_action, env, starts=args.starts, configs=args.evaluate, method="torch_reinforce")[0]
+        print(f"evaluation on {row['evaluations']} of hudor-eval's {row['start_set']} starts: {row['successes']} successes, "
               f"{row['measure_mean']:.2f} +- {row['measure_std']:.2f} {row['measure_unit']}", flush=True)
     env.close()
     return 0

@@ -11,9 +11,15 @@ an action is the residual added to them at one step, in metres, robot base frame
 fingertip (index, middle, ring, thumb), within the task's residual limit on the axes its exploration
 mask explores and 0 on the others (action_space). Every command passes the session's safety layer
 (joint and velocity limits, workspace, watchdog). An action outside the space, of the wrong shape
-or with a NaN is refused with a ValueError, never clamped. The observation is the residual policy's
-(observation_space): the measured fingertips (12), the change of the replayed targets (12), the
+or with a NaN is refused with a ValueError, never clamped. The observation is the residual policy's, the paper's
+(observation_space): the replayed fingertip targets a_r^t with the object's offset (12), the
+measured fingertips' change over the last command s^t - s^(t-1) (12; 0 before the first), the
 object's centroid (2, image fractions) and its tracked motion since frame 0 (3).
+
+The starts come from hudor's three disjoint sets (experiment/start_sets.hpp): reset(seed=S) starts
+episode 1 of a run with seed S on the train starts, each reset() after it the next episode, as
+hudor-train draws them (train_start); options={"start_set": "dev" | "test", "index": i} starts from
+dev start i (for every choice) or test start i (for the tables only).
 
 The reward is the paper's: computed when the episode ends, from the object's tracks through the
 whole rollout against the human video (the session's reward: hudor, point_ot or image_ot, raw, not
@@ -23,8 +29,9 @@ returns 0; the last returns the episode's total, and its info["rewards"] the rew
 demonstration's length: truncated (a time limit) or, for a task whose file says
 training.episode_end = "terminal", terminated.
 
-hudor.env.evaluate(policy, task) plays hudor-eval's protocol with any callable policy
-(observation -> residual) and returns its rows, the same as hudor-eval's JSON rows.
+hudor.env.evaluate(policy, task, starts="test") plays hudor-eval's protocol with any callable policy
+(observation -> residual) on the test starts (or, starts="dev", the dev starts) and returns its
+rows, the same as hudor-eval's JSON rows.
 """
 import os
 import pathlib
@@ -70,9 +77,9 @@ def _require_sim():
         raise _hudor.Error("hudor.env needs the simulator: this hudor was built without MuJoCo")
 
 
-# The named start sets, start i at seed base + i: hudor-eval's protocol (test) and a training run's
-# validation starts (dev), the C++ constants (experiment/run_config.hpp).
-START_SETS = {"test": _native.eval_seed, "dev": _native.validation_seed} if _native is not None else {}
+# The start sets an environment resets to by name (experiment/start_sets.hpp): start i of the dev set
+# (every choice: hudor-eval --starts dev, hudor-train's validation) or of the test set (the tables only).
+START_SETS = {"dev": _native.dev_start, "test": _native.test_start} if _native is not None else {}
 
 
 class TaskEnv:
@@ -105,7 +112,8 @@ class TaskEnv:
         n = self._session.observation_size
         self.observation_space = Box(np.full(n, -np.inf), np.full(n, np.inf), np.float32)
         self.max_episode_steps = self._session.steps - 1
-        self._rng = np.random.default_rng()
+        self._run_seed = None  # the train starts' run seed (reset(seed=)), and its last episode
+        self._episode = 0
         self._terminal_end = self._session.terminal_episode_end
         self._closed = False
 
@@ -115,35 +123,47 @@ class TaskEnv:
         return self._session
 
     def reset(self, seed=None, options=None):
-        """Starts an episode: (observation, info). seed: the start's seed (its objects drawn over the
-        task's area, reproducibly; the same seed and actions give the same episode). Without one the
-        next seed of the environment's own generator is taken. options: {"start": "demo"} starts from
-        the demonstration's objects; {"start_set": "test" | "dev", "index": i} from start i of a
-        named set (seed base + i); {"offset": bool} overrides the environment's."""
+        """Starts an episode: (observation, info). seed: a run's seed S: the episode is the first of
+        run S on the train starts (its objects drawn over the task's area, reproducibly; the same
+        seed and actions give the same episode); without one, the run's next episode (a run seed
+        drawn from the system's entropy when none was given yet), as hudor-train draws its
+        episodes. options: {"start": "demo"} starts from the demonstration's objects;
+        {"start_set": "dev" | "test", "index": i} from dev start i (for every choice) or test start
+        i (for the tables only); {"offset": bool} overrides the environment's. info names the
+        start: start_set, start_index, seed (the seed its objects are drawn from)."""
         self._check_open()
         options = dict(options or {})
         unknown = set(options) - {"start", "start_set", "index", "offset"}
         if unknown:
             raise ValueError(f"reset: unknown options {sorted(unknown)} (start, start_set, index, offset)")
         offset = bool(options.get("offset", self.offset))
+        if seed is not None and int(seed) < 0:
+            raise ValueError(f"reset: seed {seed} must not be negative")
         if options.get("start") == "demo":
             start = None
         elif "start_set" in options:
             name = options["start_set"]
             if name not in START_SETS:
-                raise ValueError(f"reset: start_set '{name}', expected one of {sorted(START_SETS)}")
-            start = START_SETS[name] + int(options.get("index", 0))
+                raise ValueError(f"reset: start_set '{name}', expected one of {sorted(START_SETS)} (the train starts: reset(seed=))")
+            index = int(options.get("index", 0))
+            if index < 0:
+                raise ValueError(f"reset: index {index} must not be negative")
+            start = START_SETS[name](index)
         elif "start" in options:
             raise ValueError(f"reset: start '{options['start']}', expected 'demo'")
-        elif seed is not None:
-            if int(seed) < 0:
-                raise ValueError(f"reset: seed {seed} must not be negative")
-            start = int(seed)
-            self._rng = np.random.default_rng(start)
         else:
-            start = int(self._rng.integers(0, 2**31))
+            if seed is not None:
+                self._run_seed, self._episode = int(seed), 0
+            elif self._run_seed is None:
+                self._run_seed, self._episode = int(np.random.SeedSequence().entropy % 2**63), 0
+            self._episode += 1
+            start = _native.train_start(self._run_seed, self._episode)
         obs = self._session.begin(start, self.area_scale, offset)
-        return obs, {"seed": start, "step": 0, "offset": offset}
+        info = {"start_set": start.set if start else "demo", "start_index": start.index if start else None,
+                "seed": start.seed if start else None, "step": 0, "offset": offset}
+        if start is not None and start.set == "train":
+            info["run_seed"] = self._run_seed
+        return obs, info
 
     def step(self, action):
         """Commands the residual for the next step: (observation, reward, terminated, truncated, info)."""
@@ -189,19 +209,21 @@ class TaskEnv:
         self.close()
 
 
-def evaluate(policy, task, starts="test", configs=10, method="python", area_scale=1.0, offset=True):
-    """hudor-eval's protocol with a Python policy: every start of the set (configs of them) played once
+def evaluate(policy, task, starts="test", configs=30, method="python", area_scale=1.0, offset=True):
+    """hudor-eval's protocol with a Python policy: starts 0 .. configs-1 of the set named starts
+    ("test", hudor-eval's default: for the tables only; "dev": for every choice), each played once
     with residual = policy(observation) at each step (None: the open-loop replay), judged by the
-    task; returns its rows (one: the method's), as hudor-eval's JSON rows. task: a TaskEnv, or a
-    demonstration folder (a TaskEnv is made for it). A policy with begin_episode() is told of each
-    episode's start; its episodes_trained and checkpoint attributes, when it has them, go into the row."""
+    task; returns its rows (one: the method's), as hudor-eval's JSON rows (start_set,
+    successes_ci95, demo_seed, training_seed, ...). task: a TaskEnv, or a demonstration folder (a
+    TaskEnv is made for it). A policy with begin_episode() is told of each episode's start; its
+    episodes_trained, training_seed and checkpoint attributes, when it has them, go into the row."""
     import json
 
-    if starts != "test":
-        raise ValueError(f"evaluate: starts '{starts}': hudor-eval's protocol plays the test starts (seeds {START_SETS['test']}..)")
+    if starts not in ("test", "dev"):
+        raise ValueError(f"evaluate: starts '{starts}', expected 'test' (hudor-eval's default) or 'dev'")
     env = task if isinstance(task, TaskEnv) else TaskEnv(task, area_scale=area_scale, offset=offset)
     try:
-        row = env.session.evaluate(policy, "replay" if policy is None else method, int(configs), float(area_scale), bool(offset))
+        row = env.session.evaluate(policy, "replay" if policy is None else method, starts, int(configs), float(area_scale), bool(offset))
     finally:
         if env is not task:
             env.close()

@@ -4,10 +4,11 @@
 // the evaluation protocol of hudor-eval with a Python policy, and a trained run's policy as a Python
 // callable. hudor/env.py builds the gymnasium-style TaskEnv on it.
 //
-// Observations are the residual policy's (policy::ResidualObservation::vector(): the measured
-// fingertips, the replayed targets' change, the object's centroid and motion; float32); residuals
-// are (3 num_tips,) float64, metres, robot base frame, stacked per tip. Every command passes the
-// session's safety layer.
+// Observations are the residual policy's, the paper's (policy::ResidualObservation::vector(): the
+// replayed targets a_r^t (+ the object's offset), the measured fingertips' change s^t - s^(t-1),
+// the object's centroid and motion; float32); residuals are (3 num_tips,) float64, metres, robot
+// base frame, stacked per tip. Every command passes the session's safety layer. An episode starts
+// from a start of one of the three sets (experiment/start_sets.hpp) or the demonstration's.
 
 #include <cmath>
 #include <cstdint>
@@ -25,6 +26,8 @@
 #include "hudor/experiment/evaluation.hpp"
 #include "hudor/experiment/run_config.hpp"
 #include "hudor/experiment/sim_session.hpp"
+#include "hudor/experiment/start_sets.hpp"
+#include "hudor/experiment/training.hpp"
 #include "hudor/python/numpy.hpp"
 #include "hudor/robots/hand_traits.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
@@ -44,6 +47,10 @@ using Trainer = pl::ResidualTrainer<Robot::num_tips>;
 constexpr int k_axes = 3 * Robot::num_tips;
 constexpr int k_obs = policy::residual_obs_dim<Robot::num_tips>;
 
+std::string start_name(const ex::Start& s) {
+  return std::string(ex::start_set_name(s.set)) + " start " + std::to_string(s.index) + " (seed " + std::to_string(s.seed) + ")";
+}
+
 py::array_t<float> observation_to_numpy(const Observation& o) {
   const Eigen::Matrix<float, k_obs, 1> v = o.vector();
   py::array_t<float> out(k_obs);
@@ -56,7 +63,7 @@ Observation observation_from(const py::handle& obj, const std::string& what) {
   require_finite(a, what);
   const Eigen::Map<const Eigen::Matrix<float, k_obs, 1>> v(a.data());
   Observation o;
-  o.fingertips = v.head<k_axes>();
+  o.targets = v.head<k_axes>();
   o.fingertip_change = v.segment<k_axes>(k_axes);
   o.object_centroid = v.segment<2>(2 * k_axes);
   o.object_motion = v.tail<3>();
@@ -67,6 +74,7 @@ Observation observation_from(const py::handle& obj, const std::string& what) {
 struct CheckpointPolicy {
   std::unique_ptr<Trainer> trainer;
   std::string checkpoint;
+  std::uint64_t training_seed = 0;  ///< the run's seed (run.json)
 
   py::array_t<double> operator()(const py::handle& obs) {
     trainer->policy().act(observation_from(obs, "CheckpointPolicy: observation"), true);
@@ -93,6 +101,8 @@ class SimSession {
     session_ = std::make_unique<Session>(ex::make_sim_session<Robot>(options));
     rewarder_.emplace(pl::parse_reward_kind(reward), session_->human_reference(), session_->reward_settings());
     demo_hash_ = ex::demonstration_hash(options.demo_dir, session_->demonstration());
+    robot_hash_ = ex::file_hash(options.robot_urdf);
+    demo_seed_ = ex::simulated_demo_seed(options.demo_dir);
   }
 
   Session& session() {
@@ -100,13 +110,14 @@ class SimSession {
     return *session_;
   }
 
-  /// Starts an episode from the objects of seed (drawn over the task's area) or the demonstration's.
-  py::array_t<float> begin(const std::optional<std::uint64_t>& seed, double area_scale, bool offset) {
+  /// Starts an episode from the objects of start (drawn from its seed over the task's area) or,
+  /// without one, the demonstration's.
+  py::array_t<float> begin(const std::optional<ex::Start>& start, double area_scale, bool offset) {
     if (!(area_scale > 0) || !std::isfinite(area_scale)) throw py::value_error("reset: area_scale " + std::to_string(area_scale) + " must be positive");
     Session& s = session();
     episode_.reset();
-    const auto objects = seed ? s.sample_objects(*seed, area_scale) : s.demo_objects();
-    episode_ = s.begin_episode(objects, offset, seed ? "start " + std::to_string(*seed) : "the demonstration's start");
+    const auto objects = start ? s.sample_objects(*start, area_scale) : s.demo_objects();
+    episode_ = s.begin_episode(objects, offset, start ? start_name(*start) : "the demonstration's start");
     return observation_to_numpy(episode_->stepper().observation());
   }
 
@@ -167,21 +178,29 @@ class SimSession {
     return out;
   }
 
-  /// hudor-eval's protocol with a Python policy (obs -> residual) named method: the JSON row's text.
-  std::string evaluate(const py::object& policy, const std::string& method, int configs, double area_scale, bool offset) {
-    if (configs < 1) throw py::value_error("evaluate: configs " + std::to_string(configs) + " must be at least 1");
+  /// hudor-eval's protocol with a Python policy (obs -> residual) named method on the starts of the
+  /// set named starts ("test" or "dev"): the JSON row's text.
+  std::string evaluate(const py::object& policy, const std::string& method, const std::string& starts, int configs, double area_scale,
+                       bool offset) {
+    const auto set = ex::parse_evaluation_start_set(starts);
+    if (!set) throw py::value_error("evaluate: starts '" + starts + "', expected 'test' (hudor-eval's default) or 'dev'");
+    if (configs < 1 || static_cast<std::uint64_t>(configs) > ex::k_starts_per_set)
+      throw py::value_error("evaluate: configs " + std::to_string(configs) + " must be in 1.." + std::to_string(ex::k_starts_per_set));
     if (!(area_scale > 0) || !std::isfinite(area_scale)) throw py::value_error("evaluate: area_scale must be positive");
     Session& s = session();
     episode_.reset();
     ex::EvaluationRequest request;
     request.methods = {method};
+    request.starts = *set;
     request.configs = configs;
     request.area_scale = area_scale;
     request.offset = offset;
     ex::MethodResult r;
     r.method = method;
     r.episodes_trained = py::hasattr(policy, "episodes_trained") ? policy.attr("episodes_trained").cast<int>() : 0;
-    const std::string checkpoint = py::hasattr(policy, "checkpoint") ? policy.attr("checkpoint").cast<std::string>() : "";
+    if (py::hasattr(policy, "training_seed") && !policy.attr("training_seed").is_none())
+      r.training_seed = policy.attr("training_seed").cast<std::uint64_t>();
+    const std::string checkpoint = py::hasattr(policy, "checkpoint") ? policy.attr("checkpoint").cast<std::string>() : "best";
     const bool replay = policy.is_none();
     const auto play = [&](const std::vector<env::ObjectPose>& objects, const std::string& what) {
       const auto episode = s.begin_episode(objects, offset, what);
@@ -196,13 +215,16 @@ class SimSession {
     ex::EvaluationProgress progress;
     progress.total = configs;
     if (!ex::evaluate_method(s, request, r, play, progress)) throw py::value_error("evaluate: stopped by a signal");
-    return ex::summary_row(s.description().task, s.description().success_unit, r, area_scale, offset, checkpoint).dump();
+    const ex::EvaluationContext context{*set, demo_seed_, area_scale, offset, checkpoint};
+    return ex::summary_row(s.description().task, s.description().success_unit, r, context).dump();
   }
 
   CheckpointPolicy load_policy(const std::filesystem::path& runs, const std::string& method, const std::string& checkpoint) {
     if (checkpoint != "best" && checkpoint != "last")
       throw py::value_error("checkpoint_policy: checkpoint '" + checkpoint + "', expected 'best' or 'last'");
-    return {ex::load_method(session(), runs, method, checkpoint, demo_hash_), checkpoint};
+    auto trainer = ex::load_method(session(), runs, method, checkpoint, demo_hash_, robot_hash_);
+    const std::uint64_t seed = ex::RunConfig::read(runs / method / "run.json").seed;
+    return {std::move(trainer), checkpoint, seed};
   }
 
   void close() {
@@ -220,21 +242,33 @@ class SimSession {
   std::unique_ptr<ScratchDirectory> scratch_;  // the compiled scene, removed with the session
   std::unique_ptr<Session> session_;
   std::optional<pl::EpisodeRewarder> rewarder_;
-  std::string demo_hash_;
+  std::string demo_hash_, robot_hash_;
+  std::optional<std::uint64_t> demo_seed_;  // simulation.json's (none for a recorded demonstration)
   std::unique_ptr<Session::SteppedEpisode> episode_;  // last: it refers to the session
 };
 
 }  // namespace
 
 void bind_env(py::module_& m) {
-  m.attr("eval_seed") = ex::k_eval_seed;              // hudor-eval's starts: seeds eval_seed + i
-  m.attr("validation_seed") = ex::k_validation_seed;  // a training run's validation starts
+  // The three start sets (experiment/start_sets.hpp): train (a training episode's), dev (every
+  // choice), test (the tables only).
+  py::class_<ex::Start>(m, "Start", "An object start: its set ('train', 'dev' or 'test'), its index in the set and its seed.")
+      .def_property_readonly("set", [](const ex::Start& s) { return std::string(ex::start_set_name(s.set)); })
+      .def_readonly("index", &ex::Start::index)
+      .def_readonly("seed", &ex::Start::seed)
+      .def("__repr__", [](const ex::Start& s) { return "Start(" + start_name(s) + ")"; });
+  m.def("train_start", &ex::train_start, py::arg("run_seed"), py::arg("episode"),
+        "The start of training episode `episode` (1-based) of a run with seed run_seed, as hudor-train draws it.");
+  m.def("dev_start", &ex::dev_start, py::arg("index"), "Dev start `index` (0-based): for every choice (hudor-eval --starts dev).");
+  m.def("test_start", &ex::test_start, py::arg("index"), "Test start `index` (0-based): for the tables only (hudor-eval's default).");
+  m.attr("starts_per_set") = ex::k_starts_per_set;
   py::class_<CheckpointPolicy>(m, "CheckpointPolicy", "A trained run's policy (the actor's mean action): policy(obs) -> residual.")
       .def("__call__", &CheckpointPolicy::operator(), py::arg("observation"))
       .def("begin_episode", [](CheckpointPolicy& p) { p.trainer->policy().begin_episode(); },
            "Told of each episode's start (a policy that holds a decision for several steps needs it).")
       .def_property_readonly("episodes_trained", [](const CheckpointPolicy& p) { return p.trainer->episodes_done(); })
-      .def_readonly("checkpoint", &CheckpointPolicy::checkpoint);
+      .def_readonly("checkpoint", &CheckpointPolicy::checkpoint)
+      .def_readonly("training_seed", &CheckpointPolicy::training_seed);
 
   py::class_<SimSession>(m, "SimSession", "A task session in its MuJoCo scene (the JACO + Allegro); hudor.env.TaskEnv wraps it.")
       .def(py::init<const std::filesystem::path&, const std::filesystem::path&, const std::filesystem::path&, const std::string&, int,
@@ -253,13 +287,13 @@ void bind_env(py::module_& m) {
       .def_property_readonly("observation_size", [](SimSession&) { return k_obs; })
       .def_property_readonly("in_episode", &SimSession::in_episode)
       .def_property_readonly("next_step", &SimSession::next_step)
-      .def("begin", &SimSession::begin, py::arg("seed"), py::arg("area_scale") = 1.0, py::arg("offset") = true,
-           "Starts an episode from seed's objects (None: the demonstration's): the first observation.")
+      .def("begin", &SimSession::begin, py::arg("start"), py::arg("area_scale") = 1.0, py::arg("offset") = true,
+           "Starts an episode from start's objects (a Start; None: the demonstration's): the first observation.")
       .def("step", &SimSession::step, py::arg("action"), "Commands one step: (observation, done).")
       .def("finish", &SimSession::finish, "The ended episode: rewards (per frame, raw), success, measure, stages, ...")
       .def("frame", &SimSession::frame, "The camera's latest frame (H, W, 3) uint8 RGB.")
-      .def("evaluate", &SimSession::evaluate, py::arg("policy"), py::arg("method"), py::arg("configs"), py::arg("area_scale"),
-           py::arg("offset"), "hudor-eval's protocol with a Python policy: its JSON row.")
+      .def("evaluate", &SimSession::evaluate, py::arg("policy"), py::arg("method"), py::arg("starts"), py::arg("configs"), py::arg("area_scale"),
+           py::arg("offset"), "hudor-eval's protocol with a Python policy on the test or dev starts: its JSON row.")
       .def("checkpoint_policy", &SimSession::load_policy, py::arg("runs"), py::arg("method") = "hudor", py::arg("checkpoint") = "best")
       .def("close", &SimSession::close);
 }

@@ -24,13 +24,24 @@ function(hudor_add_app_tests)
                   HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>")
     add_dependencies(hudor_test_train_eval hudor-train hudor-eval hudor-make-demo)
   endif()
-  if(TARGET hudor-gap AND TARGET hudor-make-demo)
+  if(TARGET hudor-gap AND TARGET hudor-make-demo AND TARGET hudor-eval)
     find_package(Catch2 2.13 REQUIRED)
     include(Catch)
     find_package(nlohmann_json 3 REQUIRED)
     hudor_add_test(hudor_test_gap SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_gap.cpp LIBS nlohmann_json::nlohmann_json
-      DEFINITIONS HUDOR_GAP_EXE="$<TARGET_FILE:hudor-gap>" HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>")
-    add_dependencies(hudor_test_gap hudor-gap hudor-make-demo)
+      DEFINITIONS HUDOR_GAP_EXE="$<TARGET_FILE:hudor-gap>" HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>"
+                  HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>")
+    add_dependencies(hudor_test_gap hudor-gap hudor-make-demo hudor-eval)
+  endif()
+  # hudor-calibrate on a synthetic capture folder (tests/retarget/synthetic_calibration_capture.hpp).
+  if(TARGET hudor-calibrate)
+    find_package(Catch2 2.13 REQUIRED)
+    include(Catch)
+    find_package(nlohmann_json 3 REQUIRED)
+    hudor_add_test(hudor_test_calibrate SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_calibrate.cpp LIBS hudor::vision nlohmann_json::nlohmann_json
+      DEFINITIONS HUDOR_CALIBRATE_EXE="$<TARGET_FILE:hudor-calibrate>")
+    target_include_directories(hudor_test_calibrate PRIVATE ${PROJECT_SOURCE_DIR}/tests/retarget)
+    add_dependencies(hudor_test_calibrate hudor-calibrate)
   endif()
   # hudor-record-demo records from a publisher in the test; hudor-retarget reads what it wrote (tests/ros).
   if(TARGET hudor-record-demo AND TARGET hudor-retarget AND TARGET hudor_test_ros_fake_robot)
@@ -53,12 +64,27 @@ function(hudor_add_app_tests)
     set_tests_properties(hudor_fixture_demo PROPERTIES FIXTURES_SETUP hudor_demo)
     set(exes HUDOR_TRAIN_EXE="$<TARGET_FILE:hudor-train>" HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>"
              HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>" HUDOR_REPLAY_EXE="$<TARGET_FILE:hudor-replay>" HUDOR_FIXTURE_DEMO="${demo}")
-    hudor_add_test(hudor_test_reliability SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_reliability.cpp LIBS nlohmann_json::nlohmann_json
-      DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo)
-    add_dependencies(hudor_test_reliability hudor-train hudor-eval hudor-make-demo hudor-replay)
     hudor_add_test(hudor_test_kill SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_kill.cpp LIBS nlohmann_json::nlohmann_json
       DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 900)
     add_dependencies(hudor_test_kill hudor-train)
+    # The reliability tests run every app: around a user's files, with odd paths, full disks, a
+    # second writer, bad numbers and bad files (issues 14 and 26).
+    set(more_apps hudor-codegen hudor-retarget hudor-track hudor-reward hudor-gap)
+    set(all_apps_built ON)
+    foreach(app ${more_apps})
+      if(NOT TARGET ${app})
+        set(all_apps_built OFF)
+      endif()
+    endforeach()
+    if(all_apps_built)
+      list(APPEND exes HUDOR_CODEGEN_EXE="$<TARGET_FILE:hudor-codegen>" HUDOR_RETARGET_EXE="$<TARGET_FILE:hudor-retarget>"
+                       HUDOR_TRACK_EXE="$<TARGET_FILE:hudor-track>" HUDOR_REWARD_EXE="$<TARGET_FILE:hudor-reward>" HUDOR_GAP_EXE="$<TARGET_FILE:hudor-gap>")
+      foreach(test reliability outputs)
+        hudor_add_test(hudor_test_${test} SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_${test}.cpp LIBS nlohmann_json::nlohmann_json hudor::vision
+          DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo)
+        add_dependencies(hudor_test_${test} hudor-train hudor-eval hudor-make-demo hudor-replay ${more_apps})
+      endforeach()
+    endif()
   endif()
 endfunction()
 find_package(nlohmann_json 3 QUIET)

@@ -1,12 +1,15 @@
-# The experiment stage's run files: training logs, their re-reading for plots, run.json, the
-# command-line parser (OpenCV through the pipeline's trainer, nlohmann-json).
+# The experiment stage's run files: training logs, their re-reading for plots, run.json, the start sets
+# (OpenCV through the pipeline's trainer, nlohmann-json).
 if(TARGET hudor::vision AND nlohmann_json_FOUND)
-  hudor_add_test(hudor_experiment_tests SOURCES test_run_files.cpp LIBS hudor::vision nlohmann_json::nlohmann_json)
+  hudor_add_test(hudor_experiment_tests SOURCES test_run_files.cpp test_start_sets.cpp LIBS hudor::vision nlohmann_json::nlohmann_json)
 endif()
 
 # The experiment stage on the simulated tasks (the human demonstrations, the replay, the gap grid).
 if(HUDOR_SCENE_TESTS)
   hudor_add_test(hudor_experiment_sim_tests SOURCES test_human_demo.cpp LIBS ${hudor_scene_libs})
+  # The task outcomes the cheaper episode keeps (issue 27): a test case a task and an episode arm
+  # (cheaper, reference), 45-70 s each at load 14 on the 2 cores.
+  hudor_add_test(hudor_episode_outcome_tests SOURCES test_episode_outcomes.cpp LIBS ${hudor_scene_libs})
 endif()
 
 # The loop on a second robot: the JACO2 with its own three-finger gripper on paper sliding.

@@ -61,7 +61,14 @@ def test_spaces_types_and_shapes(env):
     np.testing.assert_array_equal(env.action_space.low, -env.action_space.high)
     obs, info = env.reset(seed=1)
     assert isinstance(obs, np.ndarray) and obs.dtype == np.float32 and obs.shape == (29,)
-    assert env.observation_space.contains(obs) and isinstance(info, dict) and info["seed"] == 1
+    assert env.observation_space.contains(obs) and isinstance(info, dict)
+    # Run 1's first episode on the train starts, hudor-train's start (seeds with the top bit set: no dev or test start).
+    native = hudor._hudor.env
+    assert info["start_set"] == "train" and info["run_seed"] == 1 and info["start_index"] == 1
+    assert info["seed"] == native.train_start(1, 1).seed and info["seed"] >= 2**63
+    # The paper's observation: the replayed targets a_r^1 (+ offset), then s^0 - s^(-1) = 0 before the first command.
+    np.testing.assert_array_equal(obs[12:24], 0.0)
+    assert np.all(np.abs(obs[:12]) < 2.0) and np.any(obs[:12] != 0)
     obs, reward, terminated, truncated, info = env.step(np.zeros(12))
     assert obs.shape == (29,) and isinstance(reward, float) and terminated is False and truncated is False
     assert info["step"] == 1
@@ -96,6 +103,21 @@ def test_seeding_gives_the_same_episode_and_the_end_is_a_time_limit(env):
     assert np.all(info["rewards"] <= 0) and isinstance(info["success"], bool) and info["refusals"] == []
     other = play(env, 8, actions)
     assert not np.array_equal(other[0][0], first[0][0])  # another start
+    # After the step, the observation's change is the measured fingertips' over the command.
+    assert np.any(first[0][1][12:24] != 0)
+    # reset() without a seed: the run's next episode, as hudor-train draws them.
+    native = hudor._hudor.env
+    _, info = env.reset()
+    assert info["run_seed"] == 8 and info["start_index"] == 2 and info["seed"] == native.train_start(8, 2).seed
+    # The named sets: dev start i at seed 1000000 + i, test start i at 5000000 + i (experiment/start_sets.hpp).
+    _, info = env.reset(options={"start_set": "dev", "index": 3})
+    assert (info["start_set"], info["start_index"], info["seed"]) == ("dev", 3, 1000003) and "run_seed" not in info
+    _, info = env.reset(options={"start_set": "test", "index": 0})
+    assert (info["start_set"], info["seed"]) == ("test", 5000000)
+    with pytest.raises(ValueError, match="start_set 'train'"):
+        env.reset(options={"start_set": "train"})
+    with pytest.raises(hudor.Error, match="dev start 1000: each set has starts 0..999"):
+        env.reset(options={"start_set": "dev", "index": 1000})
     with pytest.raises(ValueError, match="no episode in progress"):
         env.step(np.zeros(12))
 
@@ -135,7 +157,11 @@ def test_the_zero_residual_from_the_demonstrations_start_is_hudor_replays_replay
 def test_evaluate_gives_hudor_evals_rows_for_the_replay_and_any_callable(env):
     out = run(app("hudor-eval"), "--demo", demo(), "--methods", "replay", "--configs", "2", "--json")
     expected = [json.loads(line) for line in out.stdout.splitlines()]
+    assert expected[0]["start_set"] == "test" and expected[0]["demo_seed"] == 0 and len(expected[0]["successes_ci95"]) == 2
     assert hudor.evaluate(None, env, configs=2) == expected
+    dev = run(app("hudor-eval"), "--demo", demo(), "--methods", "replay", "--starts", "dev", "--configs", "2", "--json")
+    expected_dev = [json.loads(line) for line in dev.stdout.splitlines()]
+    assert expected_dev[0]["start_set"] == "dev" and hudor.evaluate(None, env, starts="dev", configs=2) == expected_dev
     # Any callable: a policy that always returns the zero residual plays the replay's episodes, scored as a method of its own.
     zero = hudor.evaluate(lambda obs: np.zeros(12), env, configs=2, method="zero")[0]
     assert zero["method"] == "zero" and zero["measure_mean"] == pytest.approx(expected[0]["measure_mean"], abs=1e-9)
@@ -151,7 +177,8 @@ def test_evaluate_gives_hudor_evals_rows_for_the_same_checkpoint(env):
     out = run(app("hudor-eval"), "--demo", demo(), "--runs", runs, "--methods", "hudor", "--configs", "2", "--json")
     expected = [json.loads(line) for line in out.stdout.splitlines()]
     policy = env.checkpoint_policy(runs, "hudor")
-    assert policy.episodes_trained == 2 and policy.checkpoint == "best"
+    assert policy.episodes_trained == 2 and policy.checkpoint == "best" and policy.training_seed == 3
+    assert expected[0]["training_seed"] == 3 and expected[0]["checkpoint"] == "best" and expected[0]["start_set"] == "test"
     assert hudor.evaluate(policy, env, configs=2, method="hudor") == expected
 
 

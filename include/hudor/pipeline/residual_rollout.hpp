@@ -9,7 +9,8 @@
 //   q_t = IK(a_t), warm-started from q_{t-1}, inside the joint limits and the velocity box
 // is sent; the camera frame after each command is tracked online (ObjectObserver), which gives the
 // policy its object features and the reward its tracks, and the measured joints after it give the
-// policy the robot's fingertips (FK).
+// policy the change of the robot's fingertips (FK) beside the replay's targets (the paper's
+// observation, policy::ResidualObservation).
 //
 // Frames: frame 0 is the one after the reset to a_r,0 (as the human's hand is at its first pose in
 // the human reference's frame 0); frame t follows command t, t = 1 .. T-1. The rewards of frames
@@ -152,6 +153,7 @@ class RolloutStepper {
     out_.commanded_tips_m.setZero(3 * Robot::num_tips, steps_);
     out_.measured_tips_m.setZero(3 * Robot::num_tips, steps_);
     measured_ = Robot::tip_positions(safety_.observe().q);
+    measured_before_ = measured_;
     out_.commanded_tips_m.col(0) = offset_tips(plan_.targets.front()).reshaped();
     out_.measured_tips_m.col(0) = measured_.reshaped();
     out_.frames.reserve(static_cast<std::size_t>(steps_));
@@ -210,13 +212,14 @@ class RolloutStepper {
     timed(out_.times.render_s, [&] { to_bgr(safety_.camera_frame().image, bgr); });
     return bgr;
   }
-  // obs_t for the next step t (the final observation once done), appended to the record.
+  // obs_t for the next step t (the final observation once done), appended to the record: the
+  // targets a_r,t (+ offset) and s^t - s^(t-1), the measured fingertips' change over the last
+  // command (none before the first).
   void observe_next() {
     Observation obs;
     const int k = std::min(t_, steps_ - 1);
-    obs.fingertips = stacked<Robot>(measured_);
-    obs.fingertip_change = stacked<Robot>(plan_.targets[static_cast<std::size_t>(k)]) -
-                           stacked<Robot>(plan_.targets[static_cast<std::size_t>(std::max(0, k - 1))]);
+    obs.targets = stacked<Robot>(offset_tips(plan_.targets[static_cast<std::size_t>(k)]));
+    obs.fingertip_change = stacked<Robot>(measured_) - stacked<Robot>(measured_before_);
     obs.object_centroid = observer_.centroid();
     obs.object_motion = observer_.motion();
     out_.observations.push_back(obs);
@@ -245,6 +248,7 @@ class RolloutStepper {
     ++commands_;
     after_command_(safety_.inner());
     q_prev_ = safety_.hold_target();
+    measured_before_ = measured_;
     measured_ = Robot::tip_positions(safety_.observe().q);
     out_.commanded_tips_m.col(t) = targets.reshaped();
     out_.measured_tips_m.col(t) = measured_.reshaped();
@@ -264,7 +268,7 @@ class RolloutStepper {
   retarget::JointBounds<Robot> limits_;
   Configuration<Robot> max_step_;
   RolloutRecord<Robot> out_;
-  TipPositions<Robot> measured_;
+  TipPositions<Robot> measured_, measured_before_;
   Configuration<Robot> q_prev_;
   long commands_ = 0;
   int t_ = 1;
