@@ -1,8 +1,10 @@
 // Rollouts of the residual pipeline in the MuJoCo paper-sliding scene, from a simulated human
 // demonstration: the tracked object follows the simulator's ground truth, every command keeps the
-// joint and velocity limits, the residual stays inside its limit and mask, and the detected
-// object offset is the object's shift.
+// joint and velocity limits, the residual stays inside its limit and mask, the policy observes the
+// paper's observation (the replayed targets and the measured change, stepped or run alike), and the
+// detected object offset is the object's shift.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -106,6 +108,49 @@ TEST_CASE("every command of a rollout keeps the joint limits and the velocity li
   CHECK(r.cwiseAbs().maxCoeff() <= s.description().residual_limit_m + 1e-6);
   for (int i = 0; i < 12; ++i)
     if (config.exploration_mask[static_cast<std::size_t>(i)] == false) CHECK(r.row(i).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("a stepped episode observes the paper's observation: the replayed targets a_r^t and the measured change s^t - s^(t-1)") {
+  ex::SimTaskSession<Robot>& s = paper_session();
+  const auto objects = s.sample_objects(ex::dev_start(0));
+  // A constant residual on the explored axes: it is commanded, but not part of the observation.
+  const double limit = s.description().residual_limit_m;
+  const Eigen::Matrix<double, 12, 1> residual = 0.5 * limit * s.exploration_mask();
+  auto stepped = s.begin_episode(objects, true, "stepped");
+  auto& stepper = stepped->stepper();
+  REQUIRE(stepper.observation().fingertip_change.isZero());  // nothing commanded yet
+  while (!stepper.done()) stepper.step(residual);
+  const auto episode = stepped->finish();
+  const auto& r = episode.rollout;
+  const int steps = s.steps();
+  REQUIRE(static_cast<int>(r.observations.size()) == steps);
+  CHECK(episode.offset_m.norm() > 0.001);  // a dev start away from the demonstration's: the targets carry the offset
+  double worst_targets = 0, worst_change = 0;
+  for (int t = 1; t <= steps; ++t) {
+    const auto& obs = r.observations[static_cast<std::size_t>(t - 1)];
+    const int k = std::min(t, steps - 1);
+    // a_r^k + offset: what step k commanded without its residual.
+    const Eigen::Matrix<double, 12, 1> targets = r.commanded_tips_m.col(k) - residual;
+    worst_targets = std::max(worst_targets, (obs.targets.cast<double>() - targets).cwiseAbs().maxCoeff());
+    // s^(t-1) - s^(t-2): the measured fingertips' change over the last command; 0 before the first.
+    const Eigen::Matrix<double, 12, 1> change =
+        t == 1 ? Eigen::Matrix<double, 12, 1>::Zero() : Eigen::Matrix<double, 12, 1>(r.measured_tips_m.col(t - 1) - r.measured_tips_m.col(t - 2));
+    worst_change = std::max(worst_change, (obs.fingertip_change.cast<double>() - change).cwiseAbs().maxCoeff());
+  }
+  INFO("worst target error " << worst_targets << " m, worst change error " << worst_change << " m");
+  CHECK(worst_targets < 1e-6);  // float rounding of metre-scale values
+  CHECK(worst_change < 1e-6);
+  CHECK(r.observations[1].fingertip_change.cwiseAbs().maxCoeff() > 1e-4);  // the hand moves
+
+  // The same episode played by run() (a policy-free replay) and stepped by hand: the same record.
+  auto replay = s.begin_episode(objects, true, "stepped replay");
+  while (!replay->stepper().done()) replay->stepper().step();
+  const auto by_hand = replay->finish();
+  const auto by_run = s.run(objects, nullptr, pl::ResidualMode::replay, true, "run replay");
+  CHECK(by_hand.result.measure == by_run.result.measure);
+  REQUIRE(by_hand.rollout.observations.size() == by_run.rollout.observations.size());
+  for (std::size_t t = 0; t < by_run.rollout.observations.size(); ++t)
+    CHECK(by_hand.rollout.observations[t].vector() == by_run.rollout.observations[t].vector());
 }
 
 TEST_CASE("the detected object offset of a shifted start is the shift") {
