@@ -6,6 +6,7 @@ import fcntl
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -21,13 +22,16 @@ if not hasattr(hudor._hudor, "env"):
 SCRATCH = pathlib.Path(os.environ.get("HUDOR_BINARY_DIR", SOURCE_DIR / "build")) / "test_scratch" / "python_env"
 
 
-def shared(name, make):
-    """SCRATCH/name, made once by make(path) for every test process (a lock serialises them)."""
+def shared(name, make, inputs):
+    """SCRATCH/name, made once by make(path) for every test process (a lock serialises them), and
+    made again when one of inputs (the apps that make it, what they read) is newer than it."""
     SCRATCH.mkdir(parents=True, exist_ok=True)
     path, done = SCRATCH / name, SCRATCH / f"{name}.done"
     with open(SCRATCH / f"{name}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if not done.exists():
+        if not done.exists() or any(os.path.getmtime(i) > done.stat().st_mtime for i in inputs):
+            done.unlink(missing_ok=True)
+            shutil.rmtree(path, ignore_errors=True)
             make(path)
             done.write_text("")
     return path
@@ -36,14 +40,14 @@ def shared(name, make):
 def demo():
     """A simulated paper-sliding demonstration (hudor-make-demo, seed 0)."""
     exe = app("hudor-make-demo")
-    return shared("demo", lambda p: run(exe, "--task", "paper_sliding", "--seed", "0", "--out", p, "--force"))
+    return shared("demo", lambda p: run(exe, "--task", "paper_sliding", "--seed", "0", "--out", p, "--force"), [exe])
 
 
 def trained_runs():
     """RUNS/hudor: a 2-episode hudor-train run on demo() (the first episode exploring)."""
     exe, d = app("hudor-train"), demo()
     return shared("runs", lambda p: run(exe, "--demo", d, "--out", p / "hudor", "--episodes", "2", "--explore-episodes", "1", "--seed", "3",
-                                        "--quiet"))
+                                        "--quiet"), [exe, SCRATCH / "demo.done"])
 
 
 @pytest.fixture(scope="module")
@@ -103,6 +107,8 @@ def test_seeding_gives_the_same_episode_and_the_end_is_a_time_limit(env):
     assert np.all(info["rewards"] <= 0) and isinstance(info["success"], bool) and info["refusals"] == []
     other = play(env, 8, actions)
     assert not np.array_equal(other[0][0], first[0][0])  # another start
+    with pytest.raises(ValueError, match="no episode in progress"):
+        env.step(np.zeros(12))
     # After the step, the observation's change is the measured fingertips' over the command.
     assert np.any(first[0][1][12:24] != 0)
     # reset() without a seed: the run's next episode, as hudor-train draws them.
@@ -118,8 +124,6 @@ def test_seeding_gives_the_same_episode_and_the_end_is_a_time_limit(env):
         env.reset(options={"start_set": "train"})
     with pytest.raises(hudor.Error, match="dev start 1000: each set has starts 0..999"):
         env.reset(options={"start_set": "dev", "index": 1000})
-    with pytest.raises(ValueError, match="no episode in progress"):
-        env.step(np.zeros(12))
 
 
 def test_bad_actions_are_refused_not_clamped(env):
