@@ -1,7 +1,7 @@
 // hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N]
 //             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--actor-smoothness W]
 //             [--validate-every N] [--validate-episodes M]
-//             [--seed S] [--resume] [--no-offset] [--fixed-start]
+//             [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
 // Online residual RL in the task's MuJoCo scene from one (simulated) human demonstration: each
 // episode replays the retargeted fingertip trajectory plus the policy's residual, tracks the
@@ -20,6 +20,8 @@
 // --updates-per-step and --episode-end default to the held variant's (16, terminal), then to the task
 // file's 'training' section where it has one.
 // --actor-smoothness W weighs the actor's temporal smoothness term (policy::DrqV2Config::actor_smoothness).
+// --envs N plays N environments in parallel, one thread each, in rounds of N episodes from the same
+// policy, learnt from in episode order (experiment::train; run.json 'envs'); default 1.
 
 #include <filesystem>
 #include <iostream>
@@ -42,12 +44,12 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
-    " [--actor-smoothness W] [--validate-every N] [--validate-episodes M] [--seed S] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
+    " [--actor-smoothness W] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
 
 int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv,
                            {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--validate-every",
-                            "--validate-episodes", "--seed", "--grid",
+                            "--validate-episodes", "--seed", "--envs", "--grid",
                             "--tasks", "--robot"},
                            {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames"});
   ex::TrainingRequest request;
@@ -64,6 +66,7 @@ int run(int argc, char** argv) {
   request.config.actor_smoothness = args.non_negative("--actor-smoothness", request.config.actor_smoothness);
   request.config.validate_every = args.integer("--validate-every", request.config.validate_every, 0, hudor::SizeBounds::episodes);
   request.config.validate_episodes = args.integer("--validate-episodes", request.config.validate_episodes, 1, hudor::SizeBounds::configs);
+  request.config.envs = args.integer("--envs", 1, 1, hudor::SizeBounds::envs);
   request.config.spatial_offset = !args.has("--no-offset");
   request.config.fixed_start = args.has("--fixed-start");
   request.episodes = args.integer("--episodes", 60, 1, hudor::SizeBounds::episodes);
@@ -80,7 +83,13 @@ int run(int argc, char** argv) {
   auto session = ex::make_sim_session<Robot>(options);
   ex::apply_task_training_defaults(request.config, session.description(), args.has("--updates-per-step"), args.has("--episode-end"));
   ex::identify(request.config, session);
-  const ex::TrainingOutcome outcome = ex::train(session, request, std::cerr);
+  // Environment i > 0 of --envs: a session of its own, its scene compiled in its own folder.
+  const auto make_session = [&](int i) {
+    ex::TaskSessionOptions own = options;
+    own.scene_dir = scratch.path() / ("scene_" + std::to_string(i));
+    return ex::make_sim_session<Robot>(own);
+  };
+  const ex::TrainingOutcome outcome = ex::train(session, request, std::cerr, make_session);
   const std::string name = request.config.task + "/" + ex::method_name(request.config);
   if (outcome.stopped_by_signal != 0) {
     std::cerr << "hudor-train: " << name << ": stopped by signal " << outcome.stopped_by_signal << " after episode " << outcome.episodes_done

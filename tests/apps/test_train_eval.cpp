@@ -379,6 +379,10 @@ TEST_CASE("hudor-train and hudor-eval refuse bad arguments with one line naming 
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --episode-end forever", "'forever'", 2},
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --validate-every -1", "--validate-every", 2},
       {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --validate-episodes 0", "--validate-episodes", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --envs 0", "--envs '0'", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --envs 65", "--envs '65'", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --envs two", "--envs 'two'", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --envs 1.5", "--envs '1.5'", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods replay,dtw", "'dtw'", 2},  // a bad command line
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods hudor", "--runs", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --configs -3", "--configs", 2},

@@ -121,6 +121,29 @@ TEST_CASE("run.json records the policy variant and the actor's smoothness, absen
   CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("'actor_smoothness'"));
 }
 
+TEST_CASE("run.json records the parallel environments, absent in earlier runs meaning 1; a resume with another number is refused") {
+  const fs::path dir = fresh_dir("run_json_envs");
+  ex::RunConfig c;
+  c.task = "paper_sliding";
+  c.envs = 2;
+  c.write(dir / "run.json");
+  const ex::RunConfig back = ex::RunConfig::read(dir / "run.json");
+  CHECK(back.envs == 2);
+  ex::RunConfig one = c;
+  one.envs = 1;
+  CHECK(back.difference(one).find("envs") == 0);
+  nlohmann::json j = nlohmann::json::parse(text_of(dir / "run.json"));
+  j.erase("envs");
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK(ex::RunConfig::read(dir / "run.json").envs == 1);
+  for (const int bad : {0, -2, 65}) {
+    j["envs"] = bad;
+    std::ofstream(dir / "run.json") << j.dump();
+    CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"),
+                      Catch::Contains("run.json") && Catch::Contains("'envs' = " + std::to_string(bad)));
+  }
+}
+
 TEST_CASE("the training log keeps the checkpoint's episodes on resume and drops later rows") {
   const fs::path csv = fresh_dir("experiment_log") / "train_log.csv";
   write_log(csv, 4);

@@ -130,6 +130,17 @@ void check_identical(const DrqV2<float>& a, const DrqV2<float>& b) {
   }
 }
 
+// The music box's residual policy with 40 exploring steps, minibatches of 16 and episodes of at most 30 steps.
+ResidualPolicyConfig<4> short_music_box_config() {
+  ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_music_box);
+  config.learner.num_expl_steps = 40;
+  config.learner.num_seed_steps = 40;
+  config.learner.obs_stats_steps = 40;
+  config.learner.batch_size = 16;
+  config.max_episode_steps = 30;
+  return config;
+}
+
 }  // namespace
 
 TEST_CASE("DrQ-v2 learns to reach the goal and a random policy does not", "[policy][drqv2][learning]") {
@@ -185,12 +196,7 @@ TEST_CASE("a run resumed from a checkpoint continues bit for bit like an uninter
 }
 
 TEST_CASE("a residual policy resumed mid-episode continues bit for bit", "[policy][residual][checkpoint]") {
-  ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_music_box);
-  config.learner.num_expl_steps = 40;
-  config.learner.num_seed_steps = 40;
-  config.learner.obs_stats_steps = 40;
-  config.learner.batch_size = 16;
-  config.max_episode_steps = 30;
+  const ResidualPolicyConfig<4> config = short_music_box_config();
   // A synthetic episode: the replayed targets drift, the object follows the residual's sum.
   const auto run = [](ResidualPolicy<float, 4>& p, int from, int to, ResidualObservation<float, 4>& o, std::vector<double>& rewards) {
     for (int s = from; s < to; ++s) {
@@ -685,4 +691,65 @@ TEST_CASE("the default configuration is the HuDOR reference's", "[policy][drqv2]
   CHECK(c.actor_update_every_steps == 4);
   CHECK(c.target_update_every_steps == 4);
   CHECK(c.actor_smoothness == 0.0);
+}
+
+TEST_CASE("an actor acting as the learner plays its policy from its own streams, and the learner learns the actor's episode", "[policy][residual]") {
+  const ResidualPolicyConfig<4> config = short_music_box_config();
+  ResidualObservation<float, 4> o;
+  // An episode of 30 steps from p; the rewards follow the residual.
+  const auto episode = [&o](ResidualPolicy<float, 4>& p, std::vector<double>& rewards, std::vector<Eigen::Matrix<float, 12, 1>>& residuals) {
+    p.begin_episode();
+    o = ResidualObservation<float, 4>{};
+    for (int s = 0; s < 30; ++s) {
+      o.targets.setConstant(0.001f * static_cast<float>(s));
+      o.fingertip_change.setConstant(0.001f);
+      residuals.push_back(p.act(o));
+      rewards.push_back(-std::abs(static_cast<double>(p.residual().sum()) - 0.003));
+      o.object_motion[0] = p.residual().sum();
+    }
+  };
+  ResidualPolicy<float, 4> learner(config);
+  for (int e = 0; e < 3; ++e) {  // past exploration, with updates
+    std::vector<double> rewards;
+    std::vector<Eigen::Matrix<float, 12, 1>> residuals;
+    episode(learner, rewards, residuals);
+    learner.end_episode(rewards, o);
+  }
+  REQUIRE(learner.learner().critic_updates() > 0);
+
+  ResidualPolicy<float, 4> actor(ResidualPolicy<float, 4>::actor_config(config));
+  CHECK(actor.learner().replay().capacity() == config.learner.nstep);
+  actor.act_as(learner, learner.global_step() + 30, 7);
+  CHECK(actor.global_step() == learner.global_step() + 30);
+  // The learner's mean action.
+  learner.begin_episode();
+  actor.begin_episode();
+  const Eigen::Matrix<float, 12, 1> mean = learner.act(o, true);
+  CHECK((actor.act(o, true) == mean));
+  // Exploring: the same seed plays the same episode, another seed another.
+  std::vector<double> rewards, rewards_again, rewards_other;
+  std::vector<Eigen::Matrix<float, 12, 1>> residuals, residuals_again, residuals_other;
+  actor.act_as(learner, learner.global_step(), 7);
+  episode(actor, rewards, residuals);
+  ResidualPolicy<float, 4> again(ResidualPolicy<float, 4>::actor_config(config));
+  again.act_as(learner, learner.global_step(), 7);
+  episode(again, rewards_again, residuals_again);
+  CHECK((residuals == residuals_again));
+  again.act_as(learner, learner.global_step(), 8);
+  episode(again, rewards_other, residuals_other);
+  CHECK((residuals != residuals_other));
+  // The learner takes the actor's 30 transitions as its own episode.
+  const std::int64_t step = learner.learner().step();
+  const auto stored = learner.learner().replay().size();
+  learner.adopt_episode(actor);
+  CHECK(learner.episode_step() == 30);
+  CHECK_THROWS_WITH(actor.act_as(learner, 0, 1), Catch::Contains("middle of an episode"));
+  learner.end_episode(rewards, o);
+  CHECK(learner.learner().step() == step + 30);
+  CHECK(learner.learner().replay().size() == stored + 30);
+  // An actor of another configuration is refused.
+  ResidualPolicyConfig<4> other = config;
+  other.residual_limit_m *= 2;
+  ResidualPolicy<float, 4> stranger(other);
+  CHECK_THROWS_WITH(stranger.act_as(learner, 0, 1), Catch::Contains("configuration differs"));
 }

@@ -34,6 +34,7 @@ struct SizeBounds {
   static constexpr int points = 10000;     ///< farthest-point samples (the sampling is O(points x mask pixels))
   static constexpr int configs = 1000;     ///< evaluation starts per method
   static constexpr int episodes = 10000;   ///< training episodes (about 6 hours at 2 s an episode)
+  static constexpr int envs = 64;          ///< parallel environments of a training run (a thread, a scene and a renderer each)
   static constexpr int frames = 100000;    ///< reward window (frames)
   static constexpr int image_px = 65536;   ///< image width or height (px)
   static constexpr double rate_hz = 1000;  ///< resampling rates (Hz)

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hudor/core/arguments.hpp"
 #include "hudor/core/files.hpp"
 #include "hudor/core/random.hpp"
 #include "hudor/experiment/error.hpp"
@@ -109,6 +110,9 @@ struct RunConfig {
   bool spatial_offset = true; ///< targets shifted by the detected object's offset from the demonstration's
   bool fixed_start = false;   ///< train from the demonstration's own object start only
   int grid_size = 50;
+  /// Environments played in parallel (hudor-train --envs; experiment/training.hpp's rounds): N
+  /// episodes a round from the same policy, learnt from in episode order. 1: one after another.
+  int envs = 1;
   std::string demo_hash;      ///< demonstration_hash of the demonstration (empty in version 1 files)
   std::string task_hash;      ///< file_hash of the task description
   std::string robot_hash;     ///< file_hash of the robot's URDF
@@ -122,7 +126,7 @@ struct RunConfig {
             {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"actor_smoothness", actor_smoothness},
             {"validate_every", validate_every},
             {"validate_episodes", validate_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
-            {"grid_size", grid_size}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
+            {"grid_size", grid_size}, {"envs", envs}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
             {"demo_dir", demo_dir}};
   }
   /// Writes path atomically (a kill leaves the old file or the new one).
@@ -168,6 +172,9 @@ struct RunConfig {
       c.spatial_offset = field(j, "spatial_offset").get<bool>();
       c.fixed_start = field(j, "fixed_start").get<bool>();
       c.grid_size = field(j, "grid_size").get<int>();
+      c.envs = j.value("envs", 1);  // absent in earlier runs: one environment
+      if (c.envs < 1 || c.envs > SizeBounds::envs)
+        throw ExperimentError(path.string() + ": field 'envs' = " + std::to_string(c.envs) + " is not in [1, " + std::to_string(SizeBounds::envs) + "]");
       if (c.version >= 2) {
         c.demo_hash = field(j, "demo_hash").get<std::string>();
         c.task_hash = field(j, "task_hash").get<std::string>();

@@ -5,12 +5,19 @@
 // on validation starts every validate_every learning episodes; the best of them is kept). After every episode the log rows are flushed and then the checkpoint is replaced
 // atomically: a run killed at any instant resumes with --resume and ends with the same logs and
 // checkpoint as a run never interrupted. SIGINT or SIGTERM (handle_stop_signals with safe points)
-// stops the loop after the episode that is running, with everything consistent.
+// stops the loop after the episode that is running, with everything consistent. With parallel
+// environments (RunConfig::envs, hudor-train --envs) the episodes are played in rounds, one thread
+// an environment, the checkpoint written after each round: see train().
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <exception>
 #include <filesystem>
+#include <future>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +27,8 @@
 
 #include "hudor/core/cleanup.hpp"
 #include "hudor/core/files.hpp"
+#include "hudor/core/random.hpp"
+#include "hudor/core/worker_thread.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/experiment/run_config.hpp"
 #include "hudor/experiment/run_log.hpp"
@@ -201,15 +210,91 @@ struct TrainingOutcome {
   int stopped_by_signal = 0;  ///< SIGINT/SIGTERM that stopped it at a safe point (0: it ran to the end)
 };
 
+/// The seed of the exploration streams of training episode `episode` (1-based) of the run with
+/// seed `run_seed` when an actor of parallel environments plays it (RunConfig::envs > 1;
+/// ResidualPolicy::act_as): the episode's own, so that no two episodes share their noise.
+[[nodiscard]] constexpr std::uint64_t actor_stream_seed(std::uint64_t run_seed, int episode) {
+  return splitmix64_mix(training_start_seed(run_seed, episode) ^ 0xA0761D6478BD642FULL);
+}
+
+/// The sessions of a training run's environments 1 .. envs - 1 (environment 0 is the caller's):
+/// each made by make_session(i) on its own worker thread, where it plays and is destroyed (its
+/// renderer's OSMesa context never changes threads). They are made one after another, and their
+/// renderers made at once (the scene compiler and MuJoCo's GL loader are not known to be
+/// thread-safe).
+template <class Session>
+class EnvironmentPool {
+ public:
+  template <class MakeSession>
+  EnvironmentPool(int envs, MakeSession& make_session) {
+    try {
+      for (int i = 1; i < envs; ++i) {
+        Slot& slot = *slots_.emplace_back(std::make_unique<Slot>());
+        slot.thread.submit([&slot, &make_session, i] {
+          slot.session.emplace(make_session(i));
+          static_cast<void>(slot.session->safety().camera_frame());  // the renderer, made here
+        }).get();
+      }
+    } catch (...) {
+      release();
+      throw;
+    }
+  }
+  EnvironmentPool(const EnvironmentPool&) = delete;
+  EnvironmentPool& operator=(const EnvironmentPool&) = delete;
+  ~EnvironmentPool() { release(); }
+
+  /// Runs play(session i) on environment i's thread (1 <= i < envs).
+  template <class Play>
+  [[nodiscard]] std::future<void> submit(int i, Play play) {
+    Slot& slot = *slots_.at(static_cast<std::size_t>(i - 1));
+    return slot.thread.submit([&slot, play = std::move(play)]() mutable { play(*slot.session); });
+  }
+
+ private:
+  struct Slot {
+    std::optional<Session> session;
+    WorkerThread thread;  // after the session: joined before it is destroyed (empty by then)
+  };
+  void release() noexcept {
+    for (auto& slot : slots_) {
+      try {
+        slot->thread.submit([s = slot.get()] { s->session.reset(); }).wait();
+      } catch (...) {  // a session that cannot be destroyed on its thread is destroyed with its slot
+      }
+    }
+  }
+  std::vector<std::unique_ptr<Slot>> slots_;
+};
+
 /// Trains in session until the checkpoint holds request.episodes episodes (or a stop signal),
 /// writing the run folder; progress lines go to progress. Plots are drawn when the run is complete.
-template <class Env, class Judge>
-TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& request, std::ostream& progress) {
+///
+/// With config.envs = N > 1 the episodes are played in rounds of N in parallel, environment 0 in
+/// session (this thread) and environment i in make_session(i) (a callable int -> TaskSession of
+/// the same task, each with its own scene folder) on its own thread. Round r plays episodes
+/// rN + 1 .. rN + N, each from its own train_start, all from the policy at the round's start: the
+/// actor of episode rN + 1 + i acts as the learner would at its global step after i more episodes
+/// (ResidualPolicy::act_as) with the episode's own exploration streams (actor_stream_seed). After
+/// the round the learner takes the episodes in order (one log row and progress line each, the
+/// learner's updates of each), and the checkpoint is written: a run is the same for a seed and N,
+/// and one stopped at a round's end and resumed repeats the run never stopped (a kill too: the
+/// checkpoint is always a round's end). A last round cut short by request.episodes (not a multiple
+/// of N) is played as it is: extending that run later differs from a run asked for more episodes
+/// at once. N = 1 is the learner itself playing one episode after another. The stop signal is
+/// honoured between rounds.
+template <class Env, class Judge, class MakeSession>
+TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& request, std::ostream& progress, MakeSession&& make_session) {
   using Robot = typename Env::Robot;
+  using Session = TaskSession<Env, Judge>;
+  using Clock = std::chrono::steady_clock;
   namespace fs = std::filesystem;
   namespace pl = pipeline;
   const RunConfig& config = request.config;
   const fs::path& out = request.out;
+  const int envs = config.envs;
+  if (envs < 1 || envs > SizeBounds::envs)
+    throw ExperimentError("train: envs = " + std::to_string(envs) + " is not in [1, " + std::to_string(SizeBounds::envs) + "]");
   const std::optional<double> human_measure = simulated_human_measure(config.demo_dir);  // the plots' input, read before the work
   const bool has_checkpoint = open_run_folder(request);
   pl::ResidualTrainer<Robot::num_tips> trainer(policy_config<Robot::num_tips>(session.description(), session.exploration_mask(), config, session.steps() - 1),
@@ -228,72 +313,137 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
   progress << "hudor-train [" << name << "]: " << session.steps() << " steps an episode, " << session.human_reference().tracks.num_points()
            << " tracked points, ";
   if (done < request.episodes)
-    progress << "episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), -> " << out.string() << "\n";
+    progress << "episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), "
+             << (envs > 1 ? std::to_string(envs) + " environments in parallel, " : std::string()) << "-> " << out.string() << "\n";
   else
     progress << "the run in " << out.string() << " already holds " << done << " episodes (--episodes " << request.episodes << "): nothing to train\n";
 
+  // The parallel environments and their actors (none for N = 1).
+  using Policy = typename pl::ResidualTrainer<Robot::num_tips>::Policy;
+  std::optional<EnvironmentPool<Session>> pool;
+  std::vector<Policy> actors;
+  if (envs > 1 && done < request.episodes) {
+    pool.emplace(envs, make_session);
+    static_cast<void>(session.safety().camera_frame());  // environment 0's renderer, before the others render
+    actors.assign(static_cast<std::size_t>(envs), Policy(Policy::actor_config(trainer.policy().config())));
+  }
+  const std::int64_t decisions_per_episode = policy::decisions_in(session.steps() - 1, trainer.policy().config().action_repeat);
+
   TrainingOutcome outcome;
-  using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   double validation_s = 0;      // wall time in validation episodes since the start
   int validation_episodes = 0;  // and their number
-  for (int episode = done + 1; episode <= request.episodes && !stop_requested(); ++episode) {
-    const auto t0 = Clock::now();
-    const Start episode_start = train_start(config.seed, episode);
-    const auto objects = config.fixed_start ? session.demo_objects() : session.sample_objects(episode_start);
-    const std::string what = "episode " + std::to_string(episode);
-    const auto result = session.run(objects, &trainer.policy(), pl::ResidualMode::explore, config.spatial_offset, what);
-    if (!result.rollout.refusals.empty())
-      progress << "hudor-train [" << name << "] " << what << ": the safety layer refused " << result.rollout.refusals.size()
-               << " commands; the first: " << result.rollout.refusals.front() << "\n";
-    pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
-    s.episode_s = pl::seconds_since(t0);
-    log.append(s, config.fixed_start ? 0 : episode_start.seed);
-    const bool selected = episode == 1 || episode % 10 == 0 || episode == request.episodes;
-    if (selected) trajectories.add(episode, centroids_px(result.rollout.tracks), session.true_object_px(result));
-    if (selected && request.save_frames) {
-      const fs::path dir = out / "frames" / ("episode_" + std::to_string(episode));
-      create_folder<ExperimentError>(dir, "frames");
-      for (std::size_t k = 0; k < result.rollout.frames.size(); ++k)
-        write_atomically<ExperimentError>(dir / retarget::image_frame_name(static_cast<int>(k), ".png"), [&](const fs::path& tmp) {
-          if (!cv::imwrite(tmp.string(), result.rollout.frames[k])) throw ExperimentError(tmp.string() + ": cannot write the frame");
-        });
+  struct Played {
+    Start start;
+    std::optional<Episode<Robot>> episode;
+    double play_s = 0;
+  };
+  for (int first = done + 1; first <= request.episodes && !stop_requested();) {
+    // The round: up to the next multiple of N (rounds are counted from episode 1, so a run resumed
+    // at a round's end plays the rounds of the run never stopped).
+    const int last = std::min(request.episodes, (first - 1) / envs * envs + envs);
+    std::vector<Played> round(static_cast<std::size_t>(last - first + 1));
+    const auto play = [&](Session& s, int i, pl::ResidualPolicyFor<Robot>* policy) {
+      Played& p = round[static_cast<std::size_t>(i)];
+      const auto t0 = Clock::now();
+      const int episode = first + i;
+      p.start = train_start(config.seed, episode);
+      const auto objects = config.fixed_start ? s.demo_objects() : s.sample_objects(p.start);
+      p.episode.emplace(s.run(objects, policy, pl::ResidualMode::explore, config.spatial_offset, "episode " + std::to_string(episode)));
+      p.play_s = pl::seconds_since(t0);
+    };
+    if (envs == 1) {
+      play(session, 0, &trainer.policy());
+    } else {
+      for (std::size_t i = 0; i < round.size(); ++i)
+        actors[i].act_as(trainer.policy(), trainer.policy().global_step() + static_cast<std::int64_t>(i) * decisions_per_episode,
+                         actor_stream_seed(config.seed, first + static_cast<int>(i)));
+      std::vector<std::future<void>> running;
+      for (int i = 1; i < static_cast<int>(round.size()); ++i)
+        running.push_back(pool->submit(i, [&play, &actors, i](Session& s) { play(s, i, &actors[static_cast<std::size_t>(i)]); }));
+      std::exception_ptr failure;  // the first episode's that failed, once every episode has ended
+      try {
+        play(session, 0, &actors[0]);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      for (auto& r : running) {
+        try {
+          r.get();
+        } catch (...) {
+          if (!failure) failure = std::current_exception();
+        }
+      }
+      if (failure) std::rethrow_exception(failure);
     }
-    // The kept policy before the checkpoint: a kill in between replays this episode.
-    if (kept.after_episode(episode, s.reward)) {
-      trainer.save_checkpoint(out / RunFiles::best_checkpoint);
-      write_best(out / RunFiles::best, kept.best_episode(), kept.selection());
-    }
-    if (kept.validation_due(episode)) {
-      const auto v0 = Clock::now();
-      const std::vector<ValidationEpisode> episodes = validate(session, trainer, config, episode);
-      validation_s += pl::seconds_since(v0);
-      validation_episodes += static_cast<int>(episodes.size());
-      const ValidationMean m = validation_mean(episode, episodes);
-      validation_log->append(episode, episodes);
-      const bool best = kept.after_validation(m);
-      if (best) {
+    for (int episode = first; episode <= last; ++episode) {
+      Played& p = round[static_cast<std::size_t>(episode - first)];
+      const Episode<Robot>& result = *p.episode;
+      const std::string what = "episode " + std::to_string(episode);
+      if (!result.rollout.refusals.empty())
+        progress << "hudor-train [" << name << "] " << what << ": the safety layer refused " << result.rollout.refusals.size()
+                 << " commands; the first: " << result.rollout.refusals.front() << "\n";
+      const auto t0 = Clock::now();
+      if (envs > 1) trainer.policy().adopt_episode(actors[static_cast<std::size_t>(episode - first)]);
+      pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
+      s.episode_s = p.play_s + pl::seconds_since(t0);
+      log.append(s, config.fixed_start ? 0 : p.start.seed);
+      const bool selected = episode == 1 || episode % 10 == 0 || episode == request.episodes;
+      if (selected) trajectories.add(episode, centroids_px(result.rollout.tracks), session.true_object_px(result));
+      if (selected && request.save_frames) {
+        const fs::path dir = out / "frames" / ("episode_" + std::to_string(episode));
+        create_folder<ExperimentError>(dir, "frames");
+        for (std::size_t k = 0; k < result.rollout.frames.size(); ++k)
+          write_atomically<ExperimentError>(dir / retarget::image_frame_name(static_cast<int>(k), ".png"), [&](const fs::path& tmp) {
+            if (!cv::imwrite(tmp.string(), result.rollout.frames[k])) throw ExperimentError(tmp.string() + ": cannot write the frame");
+          });
+      }
+      // The kept policy before the checkpoint: a kill in between replays this episode.
+      if (kept.after_episode(episode, s.reward)) {
         trainer.save_checkpoint(out / RunFiles::best_checkpoint);
         write_best(out / RunFiles::best, kept.best_episode(), kept.selection());
       }
-      progress << "hudor-train [" << name << "] validation after episode " << episode << ": mean reward " << std::fixed << std::setprecision(3)
-               << m.mean_reward << (best ? " (the best so far: kept)" : "") << ", " << m.successes << "/" << m.episodes << " succeeded"
-               << std::defaultfloat << "\n";
+      if (kept.validation_due(episode)) {
+        const auto v0 = Clock::now();
+        const std::vector<ValidationEpisode> episodes = validate(session, trainer, config, episode);
+        validation_s += pl::seconds_since(v0);
+        validation_episodes += static_cast<int>(episodes.size());
+        const ValidationMean m = validation_mean(episode, episodes);
+        validation_log->append(episode, episodes);
+        const bool best = kept.after_validation(m);
+        if (best) {
+          trainer.save_checkpoint(out / RunFiles::best_checkpoint);
+          write_best(out / RunFiles::best, kept.best_episode(), kept.selection());
+        }
+        progress << "hudor-train [" << name << "] validation after episode " << episode << ": mean reward " << std::fixed << std::setprecision(3)
+                 << m.mean_reward << (best ? " (the best so far: kept)" : "") << ", " << m.successes << "/" << m.episodes << " succeeded"
+                 << std::defaultfloat << "\n";
+      }
+      // The safe point at the round's end: logs and checkpoint agree (a resume drops the log rows
+      // of a round whose checkpoint was not written).
+      if (episode == last) trainer.save_checkpoint(out / RunFiles::checkpoint);
+      // The ETA: the training episodes left at this run's pace, and the validation episodes left at theirs.
+      const double per_episode = (pl::seconds_since(start) - validation_s) / (episode - done);
+      const double per_validation_episode = validation_episodes > 0 ? validation_s / validation_episodes : per_episode;
+      const double remaining_s = per_episode * (request.episodes - episode) +
+                                 per_validation_episode * config.validate_episodes * kept.validations_between(episode, request.episodes);
+      if (!request.quiet || episode == request.episodes)
+        progress << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
+                 << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "
+                 << std::setprecision(2) << s.episode_s << " s/episode (physics " << s.times.physics_s << ", render " << s.times.render_s
+                 << ", tracking " << s.times.tracking_s << ", reward " << s.reward_s << ", learning " << s.learning_s << ")  ETA "
+                 << pl::format_duration(remaining_s) << std::defaultfloat << "\n";
     }
-    trainer.save_checkpoint(out / RunFiles::checkpoint);  // the safe point: logs and checkpoint agree
-    // The ETA: the training episodes left at this run's pace, and the validation episodes left at theirs.
-    const double per_episode = (pl::seconds_since(start) - validation_s) / (episode - done);
-    const double per_validation_episode = validation_episodes > 0 ? validation_s / validation_episodes : per_episode;
-    const double remaining_s = per_episode * (request.episodes - episode) +
-                               per_validation_episode * config.validate_episodes * kept.validations_between(episode, request.episodes);
-    if (!request.quiet || episode == request.episodes)
-      progress << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
-               << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "
-               << std::setprecision(2) << s.episode_s << " s/episode (physics " << s.times.physics_s << ", render " << s.times.render_s
-               << ", tracking " << s.times.tracking_s << ", reward " << s.reward_s << ", learning " << s.learning_s << ")  ETA "
-               << pl::format_duration(remaining_s) << std::defaultfloat << "\n";
+    first = last + 1;
   }
   outcome.episodes_done = trainer.episodes_done();
+  if (outcome.episodes_done > done) {
+    const double wall_s = pl::seconds_since(start);
+    progress << "hudor-train [" << name << "]: " << outcome.episodes_done - done << " episodes in " << std::fixed << std::setprecision(1) << wall_s
+             << " s (" << std::setprecision(3) << (outcome.episodes_done - done) / wall_s << " episodes/s with " << envs
+             << (envs == 1 ? " environment" : " environments") << (validation_episodes > 0 ? ", validations included" : "") << ")"
+             << std::defaultfloat << "\n";
+  }
   outcome.stopped_by_signal = outcome.episodes_done < request.episodes ? stop_signal() : 0;
   if (outcome.stopped_by_signal == 0) {
     if (kept.best_episode() == 0) {  // nothing selected: the last policy is the one kept
@@ -303,6 +453,14 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
     write_training_plots(out, name, unit, human_measure);
   }
   return outcome;
+}
+
+/// train() with one environment: config.envs must be 1.
+template <class Env, class Judge>
+TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& request, std::ostream& progress) {
+  if (request.config.envs != 1)
+    throw ExperimentError("train: envs = " + std::to_string(request.config.envs) + " needs a way to make the other environments' sessions");
+  return train(session, request, progress, [](int) -> TaskSession<Env, Judge> { throw ExperimentError("train: no other environments"); });
 }
 
 }  // namespace hudor::experiment

@@ -185,6 +185,21 @@ class DrqV2 {
     return action_;
   }
 
+  /// Makes this learner act as `learner` would at global step `step`: its actor's weights, the
+  /// observation statistics and the step are copied (not the critics, the optimisers, the replay
+  /// buffer or the random streams), and act()'s random stream restarts from act_seed. For an actor
+  /// of parallel environments (experiment/training.hpp), a learner of the same configuration whose
+  /// observe() is never called.
+  void act_as(const DrqV2& learner, std::int64_t step, std::uint64_t act_seed) {
+    if (learner.config_.obs_dim != config_.obs_dim || learner.config_.action_dim != config_.action_dim ||
+        learner.actor_.num_params() != actor_.num_params())
+      throw PolicyError("DrqV2::act_as: the learner's networks have another shape than this actor's");
+    actor_.params() = learner.actor_.params();
+    stats_ = learner.stats_;
+    step_ = step;
+    act_rng_.reseed(act_seed);
+  }
+
   /// The actor's deterministic output tanh(pi(normalised obs)) into action_ (unmasked).
   template <class Derived>
   const Vector& policy_mean(const Eigen::MatrixBase<Derived>& obs) {

@@ -219,6 +219,47 @@ class ResidualPolicy {
     }
   }
 
+  /// Makes this policy (an actor of parallel environments: a policy of the same configuration,
+  /// e.g. actor_config's, that never learns) play its next episode as `learner` would at global
+  /// step `step`: the learner's actor weights and observation statistics (DrqV2::act_as), its
+  /// exploration schedule at that step, and exploration streams restarted from stream_seed (the
+  /// episode's own, so that parallel episodes do not share their noise). Throws PolicyError for a
+  /// learner of another configuration or one in the middle of an episode.
+  void act_as(const ResidualPolicy& learner, std::int64_t step, std::uint64_t stream_seed) {
+    if (learner.config_.action_repeat != config_.action_repeat || learner.config_.shared_axes != config_.shared_axes ||
+        learner.config_.exploration_mask != config_.exploration_mask || learner.config_.residual_limit_m != config_.residual_limit_m)
+      throw PolicyError("ResidualPolicy::act_as: the learner's configuration differs from this actor's");
+    if (learner.episode_step_ != 0) throw PolicyError("ResidualPolicy::act_as: the learner is in the middle of an episode");
+    SplitMix64 seeds(stream_seed);
+    learner_.act_as(learner.learner_, step, seeds.next());
+    explore_rng_.reseed(seeds.next());
+    episode_step_ = 0;
+    eval_step_ = 0;
+    nonfinite_ = 0;
+  }
+
+  /// Takes the episode an actor recorded (act_as) as this policy's current one, for end_episode()
+  /// to hand to the learner; the actor's non-finite residuals are added to this policy's count.
+  /// Throws PolicyError if this policy is in the middle of an episode of its own.
+  void adopt_episode(const ResidualPolicy& actor) {
+    if (episode_step_ != 0) throw PolicyError("ResidualPolicy::adopt_episode: this policy is in the middle of an episode");
+    if (actor.config_.max_episode_steps != config_.max_episode_steps || actor.config_.action_repeat != config_.action_repeat ||
+        actor.config_.shared_axes != config_.shared_axes)
+      throw PolicyError("ResidualPolicy::adopt_episode: the actor's configuration differs from this policy's");
+    const Eigen::Index count = actor.episode_decisions();
+    episode_obs_.leftCols(count) = actor.episode_obs_.leftCols(count);
+    episode_action_.leftCols(count) = actor.episode_action_.leftCols(count);
+    episode_step_ = actor.episode_step_;
+    nonfinite_ += actor.nonfinite_;
+  }
+
+  /// The configuration of an actor of a learner of configuration c (act_as): the same but for a
+  /// replay buffer of the smallest size, since an actor stores no transitions.
+  [[nodiscard]] static Config actor_config(Config c) {
+    c.learner.replay_capacity = c.learner.nstep;
+    return c;
+  }
+
   void save(CheckpointWriter& w, const std::string& name) const {
     learner_.save(w, name + ".learner");
     w.value(name + ".episode_step", static_cast<std::int64_t>(episode_step_));
