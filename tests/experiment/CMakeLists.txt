@@ -18,7 +18,7 @@ if(HUDOR_SCENE_TESTS)
 endif()
 
 # Training with parallel environments (issue 27): one environment is the loop it replaced, two are
-# the same for a seed, also resumed at a round's end. About 20 s at load 6 on the 2 cores.
+# the same for a seed, also resumed at a round's end: 23 s and 42 s (3 and 12 episodes) at load 13 on the 2 cores.
 if(HUDOR_SCENE_TESTS)
   hudor_add_test(hudor_parallel_envs_tests SOURCES test_parallel_envs.cpp LIBS ${hudor_scene_libs})
 endif()
