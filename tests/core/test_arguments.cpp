@@ -1,5 +1,5 @@
 // The apps' one command-line parser (core/arguments.hpp): bounds named in the message, --help,
-// repeated and unknown options.
+// repeated and unknown options, list options.
 
 #include <set>
 #include <string>
@@ -11,10 +11,11 @@
 
 namespace {
 
-hudor::Arguments parse(std::vector<std::string> words, std::set<std::string> values, std::set<std::string> switches = {}) {
+hudor::Arguments parse(std::vector<std::string> words, std::set<std::string> values, std::set<std::string> switches = {},
+                       std::set<std::string> lists = {}) {
   std::vector<char*> argv{const_cast<char*>("app")};
   for (std::string& w : words) argv.push_back(w.data());
-  return hudor::Arguments(static_cast<int>(argv.size()), argv.data(), std::move(values), std::move(switches));
+  return hudor::Arguments(static_cast<int>(argv.size()), argv.data(), std::move(values), std::move(switches), std::move(lists));
 }
 
 }  // namespace
@@ -32,4 +33,16 @@ TEST_CASE("--help anywhere asks for the usage, a repeated or unknown option is r
   CHECK_THROWS_WITH(parse({"--bogus"}, {}), Catch::Contains("'--bogus'"));
   CHECK_THROWS_WITH(parse({"--align", "dtw"}, {"--align"}).choice("--align", "truncate", {"truncate", "resample"}),
                     Catch::Contains("'dtw'") && Catch::Contains("truncate, resample"));
+}
+
+TEST_CASE("a list option takes every argument up to the next option, at least one") {
+  const hudor::Arguments args = parse({"--demos", "a", "b c", "--out", "o", "--quiet"}, {"--out"}, {"--quiet"}, {"--demos"});
+  CHECK(args.required_list("--demos") == std::vector<std::string>{"a", "b c"});
+  CHECK(args.required("--out") == "o");
+  CHECK(args.has("--quiet"));
+  CHECK(args.has("--demos"));
+  CHECK_THROWS_WITH(parse({"--demos", "--out", "o"}, {"--out"}, {}, {"--demos"}), Catch::Contains("--demos needs at least one value"));
+  CHECK_THROWS_WITH(parse({"--demos", "a", "--demos", "b"}, {}, {}, {"--demos"}), Catch::Contains("given twice"));
+  CHECK_THROWS_WITH(parse({"--out", "o"}, {"--out"}, {}, {"--demos"}).required_list("--demos"), Catch::Contains("--demos is required"));
+  CHECK_THROWS_WITH(parse({"--demos", "a", ""}, {}, {}, {"--demos"}).required_list("--demos"), Catch::Contains("value 2 is empty"));
 }

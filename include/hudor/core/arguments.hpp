@@ -45,8 +45,9 @@ struct SizeBounds {
 
 class Arguments {
  public:
-  /// values: options that take a value; switches: options that do not.
-  Arguments(int argc, char** argv, std::set<std::string> values, std::set<std::string> switches) {
+  /// values: options that take a value; switches: options that do not; lists: options that take
+  /// every following argument up to the next one starting with "--" (at least one).
+  Arguments(int argc, char** argv, std::set<std::string> values, std::set<std::string> switches, std::set<std::string> lists = {}) {
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
       if (arg == "--help" || arg == "-h") throw HelpRequested{};
@@ -56,6 +57,11 @@ class Arguments {
       if (switches.count(arg)) {
         if (switches_.count(arg)) throw ArgumentError("option " + arg + " given twice");
         switches_.insert(arg);
+      } else if (lists.count(arg)) {
+        if (lists_.count(arg)) throw ArgumentError("option " + arg + " given twice");
+        std::vector<std::string>& items = lists_[arg];
+        while (i + 1 < argc && !std::string(argv[i + 1]).starts_with("--")) items.emplace_back(argv[++i]);
+        if (items.empty()) throw ArgumentError("option " + arg + " needs at least one value");
       } else if (values.count(arg)) {
         if (i + 1 >= argc) throw ArgumentError("option " + arg + " needs a value");
         if (values_.count(arg)) throw ArgumentError("option " + arg + " given twice");
@@ -66,7 +72,15 @@ class Arguments {
     }
   }
 
-  [[nodiscard]] bool has(const std::string& flag) const { return switches_.count(flag) || values_.count(flag); }
+  [[nodiscard]] bool has(const std::string& flag) const { return switches_.count(flag) || values_.count(flag) || lists_.count(flag); }
+  /// The values of a list option; throws ArgumentError naming it when it is absent or a value is empty.
+  [[nodiscard]] std::vector<std::string> required_list(const std::string& flag) const {
+    const auto it = lists_.find(flag);
+    if (it == lists_.end()) throw ArgumentError(flag + " is required");
+    for (std::size_t k = 0; k < it->second.size(); ++k)
+      if (it->second[k].empty()) throw ArgumentError(flag + ": value " + std::to_string(k + 1) + " is empty");
+    return it->second;
+  }
   [[nodiscard]] std::optional<std::string> get(const std::string& flag) const {
     const auto it = values_.find(flag);
     if (it == values_.end()) return std::nullopt;
@@ -156,6 +170,7 @@ class Arguments {
 
   std::map<std::string, std::string> values_;
   std::set<std::string> switches_;
+  std::map<std::string, std::vector<std::string>> lists_;
 };
 
 }  // namespace hudor
