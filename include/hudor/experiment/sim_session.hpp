@@ -25,6 +25,7 @@ template <RobotModel Robot>
   env_options.scene.robot_urdf = options.robot_urdf;
   env_options.scene.work_dir = options.scene_dir;
   env_options.control_period_s = 1.0 / definition.description.control_rate_hz;
+  env_options.render_depth = options.render_depth;
   return std::make_unique<sim::MujocoEnvironment<Robot>>(env_options, definition.task->scene_content());
 }
 

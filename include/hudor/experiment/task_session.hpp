@@ -48,6 +48,7 @@ struct TaskSessionOptions {
   int grid_size = 50;                ///< query grid of the object tracker
   std::uint64_t start_seed = 0;      ///< draws the demonstration's object start when simulation.json records none
   bool colour_table = true;          ///< the trackers' MaskGuidedOptions::colour_table (false: the reference masks)
+  bool render_depth = false;         ///< the camera's depth too (the point-cloud policy; sim_session.hpp)
 };
 
 /// What a session learns from: the demonstration, its task file and the task's geometry.
@@ -219,10 +220,12 @@ class TaskSession {
   }
 
   /// Plays one episode from objects (policy null for the open-loop replay); correction_m: a constant
-  /// correction of the fingertip targets from step 1 on (pipeline::RolloutPlan::correction_m).
+  /// correction of the fingertip targets from step 1 on (pipeline::RolloutPlan::correction_m);
+  /// target_policy: a policy that commands the targets itself (behaviour cloning; policy null).
   [[nodiscard]] Episode<Robot> run(const std::vector<env::ObjectPose>& objects, pipeline::ResidualPolicyFor<Robot>* policy,
                                    pipeline::ResidualMode mode, bool spatial_offset, const std::string& what,
-                                   const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero()) {
+                                   const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero(),
+                                   pipeline::TargetPolicy<Robot>* target_policy = nullptr) {
     Episode<Robot> out;
     if (spatial_offset) out.offset_m = detected_offset(objects, what);
     pipeline::RolloutPlan<Robot> plan;
@@ -231,6 +234,7 @@ class TaskSession {
     plan.targets = targets_;
     plan.offset_m = out.offset_m;
     plan.correction_m = correction_m;
+    plan.target_policy = target_policy;
     pipeline::ObjectObserver<Tracker> observer(make_tracker(), observer_options_, steps());
     out.rollout = pipeline::run_rollout(*safety_, plan, ik(objects), observer, policy, mode,
                                         [&](const Env& env) { judge_.observe(env, out.trace); }, what);

@@ -11,6 +11,8 @@
 // policy its object features and the reward its tracks, and the measured joints after it give the
 // policy the change of the robot's fingertips (FK) beside the replay's targets (the paper's
 // observation, policy::ResidualObservation).
+// A TargetPolicy (behaviour cloning, RolloutPlan::target_policy) replaces the replay's targets of
+// commands 1 .. T-1 by its own, a_t = pi(obs_t) + offset, through the same IK and safety layer.
 //
 // Frames: frame 0 is the one after the reset to a_r,0 (as the human's hand is at its first pose in
 // the human reference's frame 0); frame t follows command t, t = 1 .. T-1. The rewards of frames
@@ -37,6 +39,27 @@
 
 namespace hudor::pipeline {
 
+/// The observation of a policy that commands the fingertip targets themselves (behaviour cloning,
+/// bc/dataset.hpp's layout): the fingertips measured before the command (3 per tip, robot base
+/// frame, m, minus the episode's offset), the object's centroid (normalised image coordinates) and
+/// its motion since the episode start (translation x, y; rotation term).
+template <RobotModel Robot>
+using TargetObservation = Eigen::Matrix<float, 3 * Robot::num_tips + 5, 1>;
+
+/// A policy that commands the fingertip targets (behaviour cloning) instead of a residual on the
+/// replay's: from command 1 on, the rollout sends act(obs) + offset, through the same IK and safety
+/// layer. Its frame is the replay's shifted by the offset: the observation's fingertips have the
+/// offset subtracted and its targets get it added back.
+template <RobotModel Robot>
+class TargetPolicy {
+ public:
+  virtual ~TargetPolicy() = default;
+  /// Called before the first act() of an episode, with its offset (robot base frame, m).
+  virtual void begin_episode(const Eigen::Vector3d& offset_m) = 0;
+  /// The targets of command t (t = 1 .. T-1) after observation obs (valid until the next call).
+  virtual const TipPositions<Robot>& act(const TargetObservation<Robot>& obs, int t) = 0;
+};
+
 /// What an episode replays: the robot's home, the objects' start, the replayed fingertip targets
 /// a_r (robot base frame, m, one per control step), an offset added to all of them (the
 /// spatial-generalisation shift of the detected object, robot base frame, m) and a constant
@@ -49,6 +72,9 @@ struct RolloutPlan {
   std::vector<TipPositions<Robot>> targets;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
   TipPositions<Robot> correction_m = TipPositions<Robot>::Zero();
+  /// When set, the targets of commands 1 .. T-1 are this policy's (plus the offset) instead of the
+  /// replay's; the replay's first target is still where the episode starts (not owned).
+  TargetPolicy<Robot>* target_policy = nullptr;
 };
 
 /// Wall-clock time of an episode's parts (s).
@@ -122,6 +148,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
   using Clock = std::chrono::steady_clock;
   if (plan.targets.size() < 2) throw PipelineError(what + ": the plan has " + std::to_string(plan.targets.size()) + " steps, needs at least 2");
   if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
+  if (mode != ResidualMode::replay && plan.target_policy != nullptr) throw PipelineError(what + ": a residual policy and a target policy at once");
   RolloutRecord<Robot> out;
   const int steps = static_cast<int>(plan.targets.size());
   out.residual_m.setZero(3 * Robot::num_tips, steps - 1);
@@ -190,11 +217,18 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
     return obs;
   };
   if (policy != nullptr && mode != ResidualMode::replay) policy->begin_episode();
+  if (plan.target_policy != nullptr) plan.target_policy->begin_episode(plan.offset_m);
+  TargetObservation<Robot> target_obs;
   Configuration<Robot> q_prev = safety.hold_target();
   for (int t = 1; t < steps; ++t) {
     const policy::ResidualObservation<float, Robot::num_tips> obs = observation(t);
     out.observations.push_back(obs);
     TipPositions<Robot> targets = offset_tips(plan.targets[static_cast<std::size_t>(t)]) + plan.correction_m;
+    if (plan.target_policy != nullptr) {
+      target_obs << stacked<Robot>(TipPositions<Robot>(measured.colwise() - plan.offset_m)), obs.object_centroid, obs.object_motion;
+      timed(out.times.policy_s, [&] { targets = offset_tips(plan.target_policy->act(target_obs, t)) + plan.correction_m; });
+      out.residual_m.col(t - 1) = (targets - offset_tips(plan.targets[static_cast<std::size_t>(t)])).reshaped();
+    }
     if (mode != ResidualMode::replay) {
       // The policy's a = a_r + residual, rebuilt in double from its (float) residual.
       timed(out.times.policy_s, [&] { static_cast<void>(policy->act(obs, mode == ResidualMode::eval)); });

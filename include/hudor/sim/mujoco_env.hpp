@@ -158,6 +158,13 @@ class MujocoEnvironment {
     return depth_m_;
   }
 
+  /// The depth rendered with the last camera_frame() (as camera_depth_m, without rendering: what a
+  /// policy reads after the rollout grabbed the frame). Throws SimError unless render_depth.
+  [[nodiscard]] const std::vector<float>& last_depth_m() const {
+    if (!options_.render_depth) throw SimError("MujocoEnvironment::last_depth_m: MujocoEnvOptions.render_depth is off");
+    return depth_m_;
+  }
+
   [[nodiscard]] env::CameraInfo camera() const { return scene_.camera_info(); }
   [[nodiscard]] Eigen::Isometry3d robot_base_pose() const { return options_.scene.H_RW; }
   [[nodiscard]] double control_period_s() const { return static_cast<double>(steps_per_control_) * options_.scene.timestep_s; }
