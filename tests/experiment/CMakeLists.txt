@@ -10,6 +10,8 @@ if(HUDOR_SCENE_TESTS)
   # The task outcomes the cheaper episode keeps (issue 27): a test case a task and an episode arm
   # (cheaper, reference), 45-70 s each at load 14 on the 2 cores.
   hudor_add_test(hudor_episode_outcome_tests SOURCES test_episode_outcomes.cpp LIBS ${hudor_scene_libs})
+  # The behaviour-cloning data against the simulator's ground truth.
+  hudor_add_test(hudor_bc_data_tests SOURCES test_bc_data.cpp LIBS ${hudor_scene_libs})
 endif()
 
 # The loop on a second robot: the JACO2 with its own three-finger gripper on paper sliding.
