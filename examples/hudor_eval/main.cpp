@@ -1,4 +1,4 @@
-// hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot] [--starts test|dev] [--configs N]
+// hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot,bc_1,bc_30,pointcloud_bc] [--starts test|dev] [--configs N]
 //            [--checkpoint best|last] [--area-scale S] [--no-offset] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]
 // The paper's protocol: N (30) initial object configurations drawn over the task's area (scaled
 // by --area-scale about its centre) from the test set's starts 0..N-1 (seeds 5000000.., read by
@@ -9,7 +9,11 @@
 // hudor-train left in RUNS/<method>/ (hudor, point_ot, image_ot, or with _held the held variant: its
 // actor's mean action, no exploration; its run.json must name that reward and policy, the task and
 // this demonstration): best_checkpoint.bin (the policy at the end of its best window of
-// training rewards, best.json) or, with --checkpoint last, checkpoint.bin. Prints a table like the
+// training rewards, best.json) or, with --checkpoint last, checkpoint.bin; and the offline
+// behaviour-cloning baselines that hudor-bc-train left in RUNS/bc_1, RUNS/bc_30 (VQ-BeT on 1 and 30
+// demonstrations) and RUNS/pointcloud_bc (its checkpoint.bin; the run's reference demonstration must
+// be --demo), which command the fingertip targets themselves, shifted by the same detected-object
+// offset, through the same IK and safety layer. Prints a table like the
 // paper's Tables I and II with the staged results of Table III (how many starts reached each stage
 // of the task, e.g. bread reached / picked / held), or with --json one object a row:
 //   {"task", "method", "start_set", "demo_seed", "training_seed", "episodes_trained", "evaluations", "successes",
@@ -42,7 +46,7 @@ using Robot = hudor::robots::JacoAllegro;
 namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
-    "usage: hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot] [--starts test|dev] [--configs N] [--checkpoint best|last] [--area-scale S]"
+    "usage: hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot,bc_1,bc_30,pointcloud_bc] [--starts test|dev] [--configs N] [--checkpoint best|last] [--area-scale S]"
     " [--no-offset] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -64,7 +68,7 @@ int run(int argc, char** argv) {
     const std::string& m = request.methods[i];
     if (m.empty()) throw hudor::ArgumentError("--methods '" + methods + "': method " + std::to_string(i + 1) + " is empty");
     if (!ex::is_method_name(m))
-      throw hudor::ArgumentError("option --methods: '" + m + "' is not replay, constant, hudor, point_ot, image_ot or one of these three with _held");
+      throw hudor::ArgumentError("option --methods: '" + m + "' is not replay, constant, hudor, point_ot, image_ot, one of these three with _held, bc_1, bc_30 or pointcloud_bc");
     for (std::size_t k = 0; k < i; ++k)
       if (request.methods[k] == m) throw hudor::ArgumentError("--methods '" + methods + "': '" + m + "' is given twice");
   }
@@ -82,7 +86,8 @@ int run(int argc, char** argv) {
   const bool json = args.has("--json");
 
   const hudor::ScratchDirectory scratch("hudor-eval");
-  const ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+  ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+  options.render_depth = std::find(request.methods.begin(), request.methods.end(), "pointcloud_bc") != request.methods.end();
   request.robot_hash = ex::file_hash(options.robot_urdf);
   ex::check_evaluation_outputs(request, ex::evaluation_inputs(request, options));  // before any work
   std::optional<hudor::FolderLock> lock;  // one writer per --out folder, for the whole evaluation
@@ -90,10 +95,11 @@ int run(int argc, char** argv) {
   auto session = ex::make_sim_session<Robot>(options);
   const std::string demo_hash = ex::demonstration_hash(options.demo_dir, session.demonstration());
   const auto trainers = ex::load_methods(session, request, demo_hash);
+  auto bc_methods = ex::load_bc_methods(session, request, demo_hash);
   std::optional<ex::ConstantCorrection> constant;
   if (std::find(request.methods.begin(), request.methods.end(), "constant") != request.methods.end())
     constant = ex::read_constant_correction(ex::constant_correction_file(*request.runs), session.description().task, demo_hash);
-  const auto results = ex::evaluate(session, request, trainers, !json, std::cerr, constant ? &*constant : nullptr);
+  const auto results = ex::evaluate(session, request, trainers, !json, std::cerr, constant ? &*constant : nullptr, &bc_methods);
   if (!results) {
     std::cerr << "hudor-eval: stopped by signal " << hudor::stop_signal() << " before the end; nothing written\n";
     return hudor::ExitStatus::stopped(hudor::stop_signal());

@@ -67,6 +67,12 @@ function(hudor_add_app_tests)
     hudor_add_test(hudor_test_kill SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_kill.cpp LIBS nlohmann_json::nlohmann_json
       DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 900)
     add_dependencies(hudor_test_kill hudor-train)
+    # hudor-bc-train and hudor-eval's BC methods on a tiny budget.
+    if(TARGET hudor-bc-train)
+      hudor_add_test(hudor_test_bc SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_bc.cpp LIBS nlohmann_json::nlohmann_json
+        DEFINITIONS ${exes} HUDOR_BC_TRAIN_EXE="$<TARGET_FILE:hudor-bc-train>" PROPERTIES FIXTURES_REQUIRED hudor_demo)
+      add_dependencies(hudor_test_bc hudor-bc-train hudor-eval)
+    endif()
     # The reliability tests run every app: around a user's files, with odd paths, full disks, a
     # second writer, bad numbers and bad files (issues 14 and 26).
     set(more_apps hudor-codegen hudor-retarget hudor-track hudor-reward hudor-gap)

@@ -30,6 +30,7 @@
 #include "hudor/core/arguments.hpp"
 #include "hudor/core/cleanup.hpp"
 #include "hudor/core/files.hpp"
+#include "hudor/experiment/bc_training.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/experiment/gap_diagnostic.hpp"
 #include "hudor/experiment/run_config.hpp"
@@ -136,6 +137,8 @@ template <RobotModel Robot>
   for (const std::string& method : request.methods) {
     if (method == "constant")
       inputs.emplace_back(constant_correction_file(*request.runs), "--runs");
+    else if (is_bc_method_name(method))
+      for (const char* file : {BcRunFiles::config, BcRunFiles::checkpoint}) inputs.emplace_back(*request.runs / method / file, "--runs");
     else if (method != "replay")
       for (const char* file : {RunFiles::config, RunFiles::best_checkpoint, RunFiles::checkpoint}) inputs.emplace_back(*request.runs / method / file, "--runs");
   }
@@ -168,10 +171,11 @@ inline void check_evaluation_outputs(const EvaluationRequest& request, const std
 }
 
 /// Whether `method` names a method hudor-eval plays: replay, constant (the grid correction with the
-/// highest HuDOR reward on dev starts, RUNS/constant/gap.json) or a training run's
-/// (method_name: hudor, point_ot, image_ot, each also with _held).
+/// highest HuDOR reward on dev starts, RUNS/constant/gap.json), a training run's
+/// (method_name: hudor, point_ot, image_ot, each also with _held) or a BC run's (bc_1, bc_30,
+/// pointcloud_bc: hudor-bc-train's, bc_training.hpp).
 [[nodiscard]] inline bool is_method_name(const std::string& method) {
-  if (method == "replay" || method == "constant") return true;
+  if (method == "replay" || method == "constant" || is_bc_method_name(method)) return true;
   for (const pipeline::RewardKind k : {pipeline::RewardKind::hudor, pipeline::RewardKind::point_ot, pipeline::RewardKind::image_ot})
     for (const PolicyVariant v : {PolicyVariant::per_step, PolicyVariant::held})
       if (method == method_name(k, v)) return true;
@@ -200,15 +204,15 @@ inline void check_evaluation_outputs(const EvaluationRequest& request, const std
   return config;
 }
 
-/// The policies of the methods (null for the replay and the constant correction), every run checked
-/// and its checkpoint loaded.
+/// The policies of the methods (null for the replay, the constant correction and the BC methods,
+/// load_bc_methods), every run checked and its checkpoint loaded.
 template <class Env, class Judge, class Robot = typename Env::Robot>
 [[nodiscard]] std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>> load_methods(TaskSession<Env, Judge>& session,
                                                                                    const EvaluationRequest& request,
                                                                                    const std::string& demo_hash) {
   std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>> trainers;
   for (const std::string& method : request.methods) {
-    if (method == "replay" || method == "constant") {
+    if (method == "replay" || method == "constant" || is_bc_method_name(method)) {
       trainers.emplace_back();
       continue;
     }
@@ -230,6 +234,23 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
     trainers.push_back(std::move(trainer));
   }
   return trainers;
+}
+
+/// The BC methods' runs (null for every other method), each checked and its checkpoint loaded
+/// (load_bc_method: a missing run folder is an error naming it).
+template <class Env, class Judge>
+[[nodiscard]] std::vector<std::unique_ptr<BcMethod>> load_bc_methods(TaskSession<Env, Judge>& session, const EvaluationRequest& request,
+                                                                     const std::string& demo_hash) {
+  std::vector<std::unique_ptr<BcMethod>> out;
+  for (const std::string& method : request.methods) {
+    if (!is_bc_method_name(method)) {
+      out.emplace_back();
+      continue;
+    }
+    if (!request.runs) throw ArgumentError("--runs is required for the methods other than replay");
+    out.push_back(std::make_unique<BcMethod>(load_bc_method(session, *request.runs, method, demo_hash, request.robot_hash)));
+  }
+  return out;
 }
 
 /// The Wilson score interval (fractions) of `successes` in `n` trials at z (1.96: 95 %); [0, 1] for n = 0.
@@ -308,11 +329,13 @@ struct EvaluationContext {
 
 /// Plays every method from every start (progress and a time estimate after the first episode on
 /// progress, per-episode lines when verbose); `constant` is the constant method's correction
-/// (needed when it is among the methods). Returns nullopt when a signal stopped it.
+/// (needed when it is among the methods), `bc` the BC methods' runs (load_bc_methods; needed when
+/// one is among them). Returns nullopt when a signal stopped it.
 template <class Env, class Judge, class Robot = typename Env::Robot>
 [[nodiscard]] std::optional<std::vector<MethodResult>> evaluate(TaskSession<Env, Judge>& session, const EvaluationRequest& request,
                                                                 const std::vector<std::unique_ptr<pipeline::ResidualTrainer<Robot::num_tips>>>& trainers,
-                                                                bool verbose, std::ostream& progress, const ConstantCorrection* constant = nullptr) {
+                                                                bool verbose, std::ostream& progress, const ConstantCorrection* constant = nullptr,
+                                                                const std::vector<std::unique_ptr<BcMethod>>* bc = nullptr) {
   const std::string task = session.description().task;
   const std::string unit = session.description().success_unit;
   const long total = static_cast<long>(request.methods.size()) * request.configs;
@@ -326,6 +349,15 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
     pipeline::ResidualTrainer<Robot::num_tips>* trainer = trainers[m].get();
     if (trainer) r.episodes_trained = trainer->episodes_done();
     if (trainer && request.runs) r.training_seed = RunConfig::read(*request.runs / r.method / "run.json").seed;
+    // A BC method: its policy commands the fingertip targets (the same offset, IK and safety layer).
+    std::optional<BcTargetPolicy<Env>> bc_policy;
+    if (is_bc_method_name(r.method)) {
+      if (!bc || !(*bc)[m]) throw ExperimentError("evaluate: the BC method " + r.method + " needs its run (load_bc_methods)");
+      BcMethod& run = *(*bc)[m];
+      r.episodes_trained = run.epochs_done;
+      r.training_seed = run.run.config.seed;
+      bc_policy.emplace(*run.learner, session.environment(), run.run.config.points, run.run.config.seed + 7919);
+    }
     // The constant method: the replay plus the grid correction, on the mask's axes (gap_diagnostic.hpp).
     TipPositions<Robot> correction = TipPositions<Robot>::Zero();
     if (r.method == "constant") {
@@ -341,7 +373,8 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
       const auto objects = session.sample_objects(episode_start, request.area_scale);
       const std::string what = r.method + " configuration " + std::to_string(i);
       const auto episode = trainer ? session.run(objects, &trainer->policy(), pipeline::ResidualMode::eval, request.offset, what)
-                                   : session.run(objects, nullptr, pipeline::ResidualMode::replay, request.offset, what, correction);
+                                   : session.run(objects, nullptr, pipeline::ResidualMode::replay, request.offset, what, correction,
+                                                 bc_policy ? &*bc_policy : nullptr);
       r.seeds.push_back(seed);
       r.measures.push_back(episode.result.measure);
       r.successes.push_back(episode.result.success);
