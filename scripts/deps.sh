@@ -36,7 +36,8 @@ hudor_install_deps() {
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# Configures (once) and builds the project in build/ (or $HUDOR_BUILD_DIR).
+# Configures (once) and builds the project in build/ (or $HUDOR_BUILD_DIR); only the targets of
+# $HUDOR_BUILD_TARGETS (space-separated) when it is set.
 hudor_build() {
   local root build
   root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -45,5 +46,7 @@ hudor_build() {
     cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHUDOR_WERROR=ON \
       -DCMAKE_CXX_COMPILER_LAUNCHER=ccache "$@"
   fi
-  cmake --build "$build" -j "${HUDOR_JOBS:-$(nproc)}"
+  local targets=()
+  for t in ${HUDOR_BUILD_TARGETS:-}; do targets+=(--target "$t"); done
+  cmake --build "$build" -j "${HUDOR_JOBS:-$(nproc)}" "${targets[@]}"
 }

@@ -21,6 +21,14 @@ hudor_keep_aside() {
   echo "== the earlier run in $dir is kept as $kept"
 }
 
+# hudor_begin OUT: installs what is missing, builds, keeps an earlier OUT aside and makes it anew.
+hudor_begin() {
+  hudor_install_deps
+  hudor_build
+  hudor_keep_aside "$1"
+  mkdir -p "$1"
+}
+
 # hudor_make_demo TASK DEMO SEED: the simulated human demonstration of TASK at SEED into DEMO.
 hudor_make_demo() {
   "$build/examples/hudor_make_demo/hudor-make-demo" --task "$1" --seed "$3" --out "$2" "${hudor_tasks_flag[@]}"
