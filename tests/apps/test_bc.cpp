@@ -129,6 +129,7 @@ TEST_CASE("hudor-eval plays a tiny BC run with the protocol's fields and names a
   CHECK(bc["episodes_trained"] == 3);  // epochs
   CHECK(bc["training_seed"] == 0);
   CHECK(bc["demo_seed"] == 0);
+  CHECK(bc["checkpoint"] == "last");  // a BC run's checkpoint.bin
   REQUIRE(bc["successes_ci95"].size() == 2);
   CHECK(bc["stages"].size() == rows[0]["stages"].size());
   CHECK(bc["stages"].size() > 0);

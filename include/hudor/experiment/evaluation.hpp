@@ -311,7 +311,7 @@ struct EvaluationContext {
           {"object_offset", context.offset},
           {"ik_not_converged", ik},
           {"refused_commands", refused},
-          {"checkpoint", r.training_seed ? context.checkpoint : ""},
+          {"checkpoint", !r.training_seed ? "" : is_bc_method_name(r.method) ? "last" : context.checkpoint},  // a BC run keeps its last
           {"correction_m", r.correction_m ? nlohmann::json{r.correction_m->x(), r.correction_m->y(), r.correction_m->z()} : nlohmann::json()},
           {"stages", stages}};
 }
