@@ -153,6 +153,67 @@ TEST_CASE("a stepped episode observes the paper's observation: the replayed targ
     CHECK(by_hand.rollout.observations[t].vector() == by_run.rollout.observations[t].vector());
 }
 
+namespace {
+
+// A target policy that commands the replay's own targets a_r,t (in its frame: without the offset),
+// recording what it was told.
+class ReplayTargets : public pl::TargetPolicy<Robot> {
+ public:
+  explicit ReplayTargets(const std::vector<hudor::TipPositions<Robot>>& targets) : targets_(targets) {}
+  void begin_episode(const Eigen::Vector3d& offset_m) override {
+    offsets.push_back(offset_m);
+    obs.clear();
+  }
+  const hudor::TipPositions<Robot>& act(const pl::TargetObservation<Robot>& o, int t) override {
+    obs.push_back(o);
+    return targets_.at(static_cast<std::size_t>(t));
+  }
+  std::vector<Eigen::Vector3d> offsets;
+  std::vector<pl::TargetObservation<Robot>> obs;
+
+ private:
+  const std::vector<hudor::TipPositions<Robot>>& targets_;
+};
+
+}  // namespace
+
+TEST_CASE("a target policy is played by the stepper: the replay's targets as its own are the replay, its observation the measured tips less the offset") {
+  ex::SimTaskSession<Robot>& s = paper_session();
+  const auto objects = s.sample_objects(ex::dev_start(1));
+  ReplayTargets bc(s.replay_targets());
+  const auto by_policy = s.run(objects, nullptr, pl::ResidualMode::replay, true, "target policy", hudor::TipPositions<Robot>::Zero(), &bc);
+  const auto replay = s.run(objects, nullptr, pl::ResidualMode::replay, true, "replay");
+  REQUIRE(bc.offsets.size() == 1);
+  CHECK(bc.offsets[0] == by_policy.offset_m);  // told the episode's offset
+  CHECK(by_policy.offset_m.norm() > 0.001);
+  const int steps = s.steps();
+  REQUIRE(static_cast<int>(bc.obs.size()) == steps - 1);  // asked once per command 1 .. T-1
+  // The same commands through the same IK and safety layer: the same episode, bit for bit.
+  CHECK(by_policy.rollout.commanded_tips_m == replay.rollout.commanded_tips_m);
+  CHECK(by_policy.rollout.measured_tips_m == replay.rollout.measured_tips_m);
+  CHECK(by_policy.result.measure == replay.result.measure);
+  CHECK(by_policy.rollout.residual_m.isZero());  // a_t - a_r,t - offset
+  double worst = 0;
+  for (int t = 1; t < steps; ++t) {
+    // The fingertips measured before command t, in the policy's frame (minus the offset).
+    const auto& o = bc.obs[static_cast<std::size_t>(t - 1)];
+    for (int i = 0; i < Robot::num_tips; ++i) {
+      const Eigen::Vector3d tip = by_policy.rollout.measured_tips_m.col(t - 1).segment<3>(3 * i) - by_policy.offset_m;
+      worst = std::max(worst, (o.segment<3>(3 * i).cast<double>() - tip).cwiseAbs().maxCoeff());
+    }
+    CHECK(o.tail<5>() == (Eigen::Matrix<float, 5, 1>() << by_policy.rollout.observations[static_cast<std::size_t>(t - 1)].object_centroid,
+                          by_policy.rollout.observations[static_cast<std::size_t>(t - 1)].object_motion).finished());
+  }
+  CHECK(worst < 1e-6);
+
+  // A residual beside a target policy is refused: run() before the scene is reset, a stepper's step(residual).
+  hudor::policy::ResidualPolicy<float, 4> policy(hudor::policy::ResidualPolicyConfig<4>{});
+  CHECK_THROWS_WITH(s.run(objects, &policy, pl::ResidualMode::eval, true, "both", hudor::TipPositions<Robot>::Zero(), &bc),
+                    Catch::Contains("a residual policy and a target policy at once"));
+  auto stepped = s.begin_episode(objects, true, "stepped target policy", hudor::TipPositions<Robot>::Zero(), &bc);
+  CHECK_THROWS_WITH(stepped->stepper().step(Eigen::Matrix<double, 12, 1>::Zero()), Catch::Contains("a residual step"));
+}
+
 TEST_CASE("the detected object offset of a shifted start is the shift") {
   ex::SimTaskSession<Robot>& s = paper_session();
   std::vector<hudor::env::ObjectPose> objects = s.demo_objects();

@@ -49,6 +49,7 @@ struct TaskSessionOptions {
   int grid_size = 50;                ///< query grid of the object tracker
   std::uint64_t start_seed = 0;      ///< draws the demonstration's object start when simulation.json records none
   bool colour_table = true;          ///< the trackers' MaskGuidedOptions::colour_table (false: the reference masks)
+  bool render_depth = false;         ///< the camera's depth too (the point-cloud policy; sim_session.hpp)
 };
 
 /// What a session learns from: the demonstration, its task file and the task's geometry.
@@ -228,9 +229,9 @@ class TaskSession {
     using Stepper = pipeline::RolloutStepper<Env, retarget::TableClearanceIk<Robot>, Tracker>;
 
     /// Resets the scene to objects and brings the hand to the first replayed targets (with the
-    /// detected object's offset when spatial_offset); correction_m as run()'s.
+    /// detected object's offset when spatial_offset); correction_m and target_policy as run()'s.
     SteppedEpisode(TaskSession& session, const std::vector<env::ObjectPose>& objects, bool spatial_offset, const std::string& what,
-                   const TipPositions<Robot>& correction_m)
+                   const TipPositions<Robot>& correction_m, pipeline::TargetPolicy<Robot>* target_policy = nullptr)
         : session_(session), what_(what) {
       if (spatial_offset) offset_m_ = session.detected_offset(objects, what);
       plan_.q_home = session.q_home_;
@@ -238,6 +239,7 @@ class TaskSession {
       plan_.targets = session.targets_;
       plan_.offset_m = offset_m_;
       plan_.correction_m = correction_m;
+      plan_.target_policy = target_policy;
       ik_.emplace(session.ik(objects));
       observer_.emplace(session.make_tracker(), session.observer_options_, session.steps());
       stepper_.emplace(*session.safety_, plan_, *ik_, *observer_, [this](const Env& env) { session_.judge_.observe(env, trace_); }, what_);
@@ -273,20 +275,24 @@ class TaskSession {
     std::optional<Stepper> stepper_;  // last: it refers to the members above
   };
 
-  /// Starts one episode from objects, to be stepped (SteppedEpisode).
+  /// Starts one episode from objects, to be stepped (SteppedEpisode; with a target_policy, step()
+  /// plays its targets).
   [[nodiscard]] std::unique_ptr<SteppedEpisode> begin_episode(const std::vector<env::ObjectPose>& objects, bool spatial_offset,
                                                               const std::string& what,
-                                                              const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero()) {
-    return std::make_unique<SteppedEpisode>(*this, objects, spatial_offset, what, correction_m);
+                                                              const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero(),
+                                                              pipeline::TargetPolicy<Robot>* target_policy = nullptr) {
+    return std::make_unique<SteppedEpisode>(*this, objects, spatial_offset, what, correction_m, target_policy);
   }
 
   /// Plays one episode from objects (policy null for the open-loop replay); correction_m: a constant
-  /// correction of the fingertip targets from step 1 on (pipeline::RolloutPlan::correction_m).
+  /// correction of the fingertip targets from step 1 on (pipeline::RolloutPlan::correction_m);
+  /// target_policy: a policy that commands the targets itself (behaviour cloning; policy null).
   [[nodiscard]] Episode<Robot> run(const std::vector<env::ObjectPose>& objects, pipeline::ResidualPolicyFor<Robot>* policy,
                                    pipeline::ResidualMode mode, bool spatial_offset, const std::string& what,
-                                   const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero()) {
-    if (mode != pipeline::ResidualMode::replay && policy == nullptr) throw pipeline::PipelineError(what + ": a policy mode without a policy");
-    const auto episode = begin_episode(objects, spatial_offset, what, correction_m);
+                                   const TipPositions<Robot>& correction_m = TipPositions<Robot>::Zero(),
+                                   pipeline::TargetPolicy<Robot>* target_policy = nullptr) {
+    pipeline::check_policies(policy, mode, target_policy, what);  // before the scene is reset
+    const auto episode = begin_episode(objects, spatial_offset, what, correction_m, target_policy);
     pipeline::play(episode->stepper(), policy, mode, what);
     return episode->finish();
   }

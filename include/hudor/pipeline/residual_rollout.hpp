@@ -11,6 +11,8 @@
 // policy its object features and the reward its tracks, and the measured joints after it give the
 // policy the change of the robot's fingertips (FK) beside the replay's targets (the paper's
 // observation, policy::ResidualObservation).
+// A TargetPolicy (behaviour cloning, RolloutPlan::target_policy) replaces the replay's targets of
+// commands 1 .. T-1 by its own, a_t = pi(obs_t) + offset, through the same IK and safety layer.
 //
 // Frames: frame 0 is the one after the reset to a_r,0 (as the human's hand is at its first pose in
 // the human reference's frame 0); frame t follows command t, t = 1 .. T-1. The rewards of frames
@@ -38,6 +40,27 @@
 
 namespace hudor::pipeline {
 
+/// The observation of a policy that commands the fingertip targets themselves (behaviour cloning,
+/// bc/dataset.hpp's layout): the fingertips measured before the command (3 per tip, robot base
+/// frame, m, minus the episode's offset), the object's centroid (normalised image coordinates) and
+/// its motion since the episode start (translation x, y; rotation term).
+template <RobotModel Robot>
+using TargetObservation = Eigen::Matrix<float, 3 * Robot::num_tips + 5, 1>;
+
+/// A policy that commands the fingertip targets (behaviour cloning) instead of a residual on the
+/// replay's: from command 1 on, the rollout sends act(obs) + offset, through the same IK and safety
+/// layer. Its frame is the replay's shifted by the offset: the observation's fingertips have the
+/// offset subtracted and its targets get it added back.
+template <RobotModel Robot>
+class TargetPolicy {
+ public:
+  virtual ~TargetPolicy() = default;
+  /// Called before the first act() of an episode, with its offset (robot base frame, m).
+  virtual void begin_episode(const Eigen::Vector3d& offset_m) = 0;
+  /// The targets of command t (t = 1 .. T-1) after observation obs (valid until the next call).
+  virtual const TipPositions<Robot>& act(const TargetObservation<Robot>& obs, int t) = 0;
+};
+
 /// What an episode replays: the robot's home, the objects' start, the replayed fingertip targets
 /// a_r (robot base frame, m, one per control step), an offset added to all of them (the
 /// spatial-generalisation shift of the detected object, robot base frame, m) and a constant
@@ -50,6 +73,9 @@ struct RolloutPlan {
   std::vector<TipPositions<Robot>> targets;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
   TipPositions<Robot> correction_m = TipPositions<Robot>::Zero();
+  /// When set, the targets of commands 1 .. T-1 are this policy's (plus the offset) instead of the
+  /// replay's; the replay's first target is still where the episode starts (not owned).
+  TargetPolicy<Robot>* target_policy = nullptr;
 };
 
 /// Wall-clock time of an episode's parts (s).
@@ -106,10 +132,21 @@ template <RobotModel Robot>
   return tips.template cast<float>().reshaped();
 }
 
+/// Throws PipelineError when an episode is asked for a residual policy's mode without one, or for
+/// a residual policy and a target policy at once (mode other than replay with plan.target_policy).
+template <RobotModel Robot, int Tips>
+void check_policies(const policy::ResidualPolicy<float, Tips>* policy, ResidualMode mode, const TargetPolicy<Robot>* target_policy,
+                    const std::string& what) {
+  if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
+  if (mode != ResidualMode::replay && target_policy != nullptr) throw PipelineError(what + ": a residual policy and a target policy at once");
+}
+
 /// One episode (see the file comment) played step by step: the episode engine. The constructor
 /// resets the scene, finds the object with the robot at home and brings the hand to a_r,0 (frame 0);
 /// then each step(residual) commands step t (a_r,t + offset + correction + residual) and tracks the
-/// frame after it, until done(). observation() is what a policy acts on before the next step (after
+/// frame after it, until done(). With the plan's target_policy (behaviour cloning), step() commands
+/// its targets instead (a_t = pi(obs_t) + offset + correction; the stepper tells it the episode's
+/// start and times it). observation() is what a policy acts on before the next step (after
 /// the last one, the final observation). run_rollout plays a whole episode with a
 /// policy::ResidualPolicy; a caller that chooses the residuals itself (a Python policy, a gym-style
 /// environment) drives the same steps.
@@ -164,6 +201,7 @@ class RolloutStepper {
     });
     q_prev_ = safety_.hold_target();
     observe_next();
+    if (plan_.target_policy != nullptr) plan_.target_policy->begin_episode(plan_.offset_m);
   }
   RolloutStepper(const RolloutStepper&) = delete;
   RolloutStepper& operator=(const RolloutStepper&) = delete;
@@ -180,11 +218,19 @@ class RolloutStepper {
   /// The timing of the episode's parts, the policy's included (its caller times it).
   [[nodiscard]] RolloutTimes& times() { return out_.times; }
 
-  /// Commands step t with the replayed targets alone (the open-loop replay).
+  /// Whether the plan's target policy chooses the targets (step() asks it; step(residual) is refused).
+  [[nodiscard]] const TargetPolicy<Robot>* target_policy() const { return plan_.target_policy; }
+
+  /// Commands step t with the replayed targets alone (the open-loop replay), or with the plan's
+  /// target policy's targets when it has one.
   void step() { command(nullptr); }
   /// Commands step t with a_r,t + offset + correction + residual; residual finite (the caller's
   /// check: the policy's residual is within its limit, a Python one is checked where it enters).
-  void step(const Residual& residual_m) { command(&residual_m); }
+  /// Throws PipelineError for a plan with a target policy.
+  void step(const Residual& residual_m) {
+    if (plan_.target_policy != nullptr) throw PipelineError(what_ + ": a residual step in an episode a target policy commands");
+    command(&residual_m);
+  }
 
   /// The episode's record with the object's tracks; the stepper is spent. Throws PipelineError when
   /// steps remain.
@@ -229,6 +275,15 @@ class RolloutStepper {
     if (done()) throw PipelineError(what_ + ": a step after the last of " + std::to_string(steps_ - 1));
     const int t = t_;
     TipPositions<Robot> targets = offset_tips(plan_.targets[static_cast<std::size_t>(t)]) + plan_.correction_m;
+    if (plan_.target_policy != nullptr) {
+      // Its observation: the fingertips measured before the command, in its frame (minus the
+      // offset), and obs_t's object features; its targets get the offset back.
+      const Observation& obs = observation();
+      TargetObservation<Robot> target_obs;
+      target_obs << stacked<Robot>(TipPositions<Robot>(measured_.colwise() - plan_.offset_m)), obs.object_centroid, obs.object_motion;
+      timed(out_.times.policy_s, [&] { targets = offset_tips(plan_.target_policy->act(target_obs, t)) + plan_.correction_m; });
+      out_.residual_m.col(t - 1) = (targets - offset_tips(plan_.targets[static_cast<std::size_t>(t)])).reshaped();
+    }
     if (residual_m != nullptr) {
       out_.residual_m.col(t - 1) = *residual_m;
       targets += residual_m->reshaped(3, Robot::num_tips);
@@ -275,10 +330,11 @@ class RolloutStepper {
 };
 
 /// Plays the rest of stepper's episode with policy (null only in ResidualMode::replay): at each
-/// step the policy's residual (its mean action in eval) or none. The one loop every episode runs.
+/// step the policy's residual (its mean action in eval) or none (the replay, or the plan's target
+/// policy's targets: mode replay). The one loop every episode runs.
 template <class Stepper, int Tips>
 void play(Stepper& stepper, policy::ResidualPolicy<float, Tips>* policy, ResidualMode mode, const std::string& what = "episode") {
-  if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
+  check_policies(policy, mode, stepper.target_policy(), what);
   if (mode != ResidualMode::replay) policy->begin_episode();
   while (!stepper.done()) {
     if (mode == ResidualMode::replay) {
@@ -301,7 +357,7 @@ template <class Env, class Ik, class Tracker, class AfterCommand>
                                                              const Ik& ik, ObjectObserver<Tracker>& observer, ResidualPolicyFor<typename Env::Robot>* policy,
                                                              ResidualMode mode, AfterCommand&& after_command,
                                                              const std::string& what = "episode") {
-  if (mode != ResidualMode::replay && policy == nullptr) throw PipelineError(what + ": a policy mode without a policy");
+  check_policies(policy, mode, plan.target_policy, what);  // before the scene is reset
   RolloutStepper<Env, Ik, Tracker> stepper(safety, plan, ik, observer, std::forward<AfterCommand>(after_command), what);
   play(stepper, policy, mode, what);
   return stepper.finish();
