@@ -1,5 +1,5 @@
 // hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot,bc_1,bc_30,pointcloud_bc] [--starts test|dev] [--configs N]
-//            [--checkpoint best|last] [--area-scale S] [--no-offset] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]
+//            [--checkpoint best|last] [--area-scale S] [--no-offset] [--object FILE] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]
 // The paper's protocol: N (30) initial object configurations drawn over the task's area (scaled
 // by --area-scale about its centre) from the test set's starts 0..N-1 (seeds 5000000.., read by
 // no other app; experiment/start_sets.hpp) or, with --starts dev, the dev set's (for choices), each played
@@ -18,6 +18,10 @@
 // of the task, e.g. bread reached / picked / held), or with --json one object a row:
 //   {"task", "method", "start_set", "demo_seed", "training_seed", "episodes_trained", "evaluations", "successes",
 //    "successes_ci95": [lo, hi] (Wilson, fractions), "measure_mean", "measure_std", "stages": [{"name", "reached"}], ...}
+// --object FILE swaps the robot's object for a new one (a task file of tasks/new_objects/, the
+// paper's Fig. 5): the scene, the rollouts' tracking mask and the success test are that file's; the
+// human video, the runs and the demonstration stay the task's (the policies are not retrained). The
+// rows' "object" is the file's variant ("" without --object).
 // --out DIR also writes eval.csv (one row per method and configuration) and steps.csv (every step of
 // every episode: the object's ground-truth motion, the residual, the measured fingertips);
 // --json-out FILE writes the JSON rows to FILE beside the table. Existing outputs are replaced only
@@ -47,7 +51,7 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot,bc_1,bc_30,pointcloud_bc] [--starts test|dev] [--configs N] [--checkpoint best|last] [--area-scale S]"
-    " [--no-offset] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]";
+    " [--no-offset] [--object FILE] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]";
 
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> out;
@@ -58,7 +62,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
 }
 
 int run(int argc, char** argv) {
-  const hudor::Arguments args(argc, argv, {"--demo", "--runs", "--methods", "--starts", "--configs", "--checkpoint", "--area-scale", "--out", "--json-out", "--grid", "--tasks", "--robot"},
+  const hudor::Arguments args(argc, argv, {"--demo", "--runs", "--methods", "--starts", "--configs", "--checkpoint", "--area-scale", "--object", "--out", "--json-out", "--grid", "--tasks", "--robot"},
                            {"--no-offset", "--json", "--force"});
   ex::EvaluationRequest request;
   const std::string methods = args.text("--methods", "replay,hudor,point_ot,image_ot");
@@ -87,6 +91,10 @@ int run(int argc, char** argv) {
 
   const hudor::ScratchDirectory scratch("hudor-eval");
   ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+  if (const auto object = args.get("--object")) {
+    if (!std::filesystem::is_regular_file(*object)) throw hudor::ArgumentError("--object '" + *object + "' is not a file");
+    options.object_file = *object;
+  }
   options.render_depth = std::find(request.methods.begin(), request.methods.end(), "pointcloud_bc") != request.methods.end();
   request.robot_hash = ex::file_hash(options.robot_urdf);
   ex::check_evaluation_outputs(request, ex::evaluation_inputs(request, options));  // before any work
@@ -109,14 +117,17 @@ int run(int argc, char** argv) {
   const std::string unit = session.description().success_unit;
   std::vector<nlohmann::json> rows;
   const ex::EvaluationContext context{request.starts, ex::simulated_demo_seed(options.demo_dir), request.area_scale, request.offset, request.checkpoint};
-  for (const ex::MethodResult& r : *results) rows.push_back(ex::summary_row(task, unit, r, context));
+  for (const ex::MethodResult& r : *results) {
+    rows.push_back(ex::summary_row(task, unit, r, context));
+    rows.back()["object"] = session.description().variant;
+  }
   ex::write_evaluation_outputs<Robot>(request, task, *results, rows);
   if (json) {
     for (const nlohmann::json& row : rows) std::cout << row.dump() << "\n";
     return hudor::ExitStatus::ok;
   }
   const ex::Start first = ex::evaluation_start(request.starts, 0), last = ex::evaluation_start(request.starts, request.configs - 1);
-  std::cout << "\n" << task << ": " << request.configs << " initial configurations (" << ex::start_set_name(request.starts) << " starts, seeds "
+  std::cout << "\n" << task << (options.object_file.empty() ? std::string() : " with the new object '" + session.description().variant + "'") << ": " << request.configs << " initial configurations (" << ex::start_set_name(request.starts) << " starts, seeds "
             << first.seed << ".." << last.seed << ", area x" << request.area_scale
             << (request.offset ? ", object offset applied" : ", no offset") << ")\n"
             << std::left << std::setw(10) << "method" << std::right << std::setw(10) << "trained" << std::setw(12) << "successes"

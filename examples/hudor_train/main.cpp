@@ -1,5 +1,6 @@
 // hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N]
 //             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--actor-smoothness W]
+//             [--exploration-noise per_axis|shared]
 //             [--validate-every N] [--validate-episodes M]
 //             [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
@@ -20,6 +21,8 @@
 // --updates-per-step and --episode-end default to the held variant's (16, terminal), then to the task
 // file's 'training' section where it has one.
 // --actor-smoothness W weighs the actor's temporal smoothness term (policy::DrqV2Config::actor_smoothness).
+// --exploration-noise shared: the exploring episodes shift the explored fingertips together, one OU
+// process per axis (policy::ResidualPolicyConfig::shared_exploration); per_axis is the reference's.
 // --envs N plays N environments in parallel, one thread each, in rounds of N episodes from the same
 // policy, learnt from in episode order (experiment::train; run.json 'envs'); default 1.
 
@@ -44,11 +47,11 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
-    " [--actor-smoothness W] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
+    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
 
 int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv,
-                           {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--validate-every",
+                           {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--exploration-noise", "--validate-every",
                             "--validate-episodes", "--seed", "--envs", "--grid",
                             "--tasks", "--robot"},
                            {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames"});
@@ -59,11 +62,13 @@ int run(int argc, char** argv) {
   request.config.seed = args.unsigned_integer("--seed", 0);
   request.config.explore_episodes = args.integer("--explore-episodes", 10, 0, hudor::SizeBounds::episodes);
   request.config.updates_per_step = args.integer("--updates-per-step", request.config.updates_per_step, 1, 64);
-  const std::string episode_end = args.text("--episode-end", "bootstrap");
+  const std::string episode_end = args.text("--episode-end", request.config.terminal_episode_end ? "terminal" : "bootstrap");
   const std::optional<bool> terminal = ex::parse_terminal_episode_end(episode_end);
   if (!terminal) throw hudor::ArgumentError("option --episode-end: '" + episode_end + "' is neither bootstrap nor terminal");
   request.config.terminal_episode_end = *terminal;
   request.config.actor_smoothness = args.non_negative("--actor-smoothness", request.config.actor_smoothness);
+  request.config.shared_exploration =
+      *ex::parse_exploration_noise(args.choice("--exploration-noise", ex::exploration_noise_name(request.config.shared_exploration), {"per_axis", "shared"}));
   request.config.validate_every = args.integer("--validate-every", request.config.validate_every, 0, hudor::SizeBounds::episodes);
   request.config.validate_episodes = args.integer("--validate-episodes", request.config.validate_episodes, 1, hudor::SizeBounds::configs);
   request.config.envs = args.integer("--envs", 1, 1, hudor::SizeBounds::envs);

@@ -26,8 +26,9 @@ whole rollout against the human video (the session's reward: hudor, point_ot or 
 auto-scaled; hudor.reward.EpisodeRewardScaler scales as the reference does). Every step but the last
 returns 0; the last returns the episode's total, and its info["rewards"] the reward of each step
 (step t gets frame t's), which is how hudor-train assigns them. The episode ends after the
-demonstration's length: truncated (a time limit) or, for a task whose file says
-training.episode_end = "terminal", terminated.
+demonstration's length: terminated, as hudor-train ends its episodes by default (nothing follows
+the replayed demonstration), or truncated (a time limit) for a task whose file says
+training.episode_end = "bootstrap", the reference's.
 
 hudor.env.evaluate(policy, task, starts="test") plays hudor-eval's protocol with any callable policy
 (observation -> residual) on the test starts (or, starts="dev", the dev starts) and returns its

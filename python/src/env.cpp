@@ -282,7 +282,7 @@ void bind_env(py::module_& m) {
       .def_property_readonly("exploration_mask", [](SimSession& s) { return vector_to_numpy(s.session().exploration_mask()); })
       .def_property_readonly("success_unit", [](SimSession& s) { return s.session().description().success_unit; })
       .def_property_readonly("terminal_episode_end",
-                             [](SimSession& s) { return s.session().description().terminal_episode_end.value_or(false); })
+                             [](SimSession& s) { return s.session().description().terminal_episode_end.value_or(ex::RunConfig{}.terminal_episode_end); })
       .def_property_readonly("tip_names", [](SimSession&) { return std::vector<std::string>(Robot::tip_names.begin(), Robot::tip_names.end()); })
       .def_property_readonly("observation_size", [](SimSession&) { return k_obs; })
       .def_property_readonly("in_episode", &SimSession::in_episode)

@@ -79,7 +79,8 @@ TEST_CASE("hudor-train writes its settings, a log row per episode, a checkpoint 
   const nlohmann::json settings = nlohmann::json::parse(read_text(f.run / "run.json"));
   CHECK(settings.at("task") == "paper_sliding");
   CHECK(settings.at("reward") == "hudor");
-  CHECK(settings.at("episode_end") == "bootstrap");
+  CHECK(settings.at("episode_end") == "terminal");  // hudor-train's defaults (docs/sim_tasks_gap.md, deviation 19)
+  CHECK(settings.at("exploration_noise") == "shared");
 }
 
 TEST_CASE("a run stopped after 2 episodes and resumed to 4 repeats the straight 4-episode run exactly") {

@@ -75,7 +75,12 @@ TEST_CASE("the held variant is one shared correction an episode with 16 updates 
   CHECK(per_step.action_repeat == 1);
   CHECK_FALSE(per_step.shared_axes);
   CHECK(per_step.learner.num_expl_steps == 10 * 28);
+  CHECK(per_step.shared_exploration);  // the default (deviation 19)
+  CHECK(per_step.terminal_episode_end);
   CHECK(ex::method_name(run) == "hudor");
+  run.shared_exploration = false;
+  CHECK_FALSE(ex::policy_config<4>(task, mask, run, 28).shared_exploration);  // the reference's
+  run.shared_exploration = true;
   run.policy = ex::PolicyVariant::held;
   ex::apply_task_training_defaults(run, task, false, false);
   CHECK(run.updates_per_step == 16);
@@ -83,35 +88,49 @@ TEST_CASE("the held variant is one shared correction an episode with 16 updates 
   const auto held = ex::policy_config<4>(task, mask, run, 28);
   CHECK(held.action_repeat == 28);  // one decision an episode
   CHECK(held.shared_axes);
+  CHECK_FALSE(held.shared_exploration);  // shared axes explore shared already
   CHECK(held.learner.num_expl_steps == 10);
   CHECK(ex::method_name(run) == "hudor_held");
   CHECK(ex::method_name(hudor::pipeline::RewardKind::point_ot, ex::PolicyVariant::held) == "point_ot_held");
   ex::RunConfig flagged;
   flagged.policy = ex::PolicyVariant::held;
   flagged.updates_per_step = 2;
+  flagged.terminal_episode_end = false;  // as --episode-end bootstrap sets it
   ex::apply_task_training_defaults(flagged, task, true, true);  // the flags win
   CHECK(flagged.updates_per_step == 2);
   CHECK_FALSE(flagged.terminal_episode_end);
 }
 
-TEST_CASE("run.json records the policy variant and the actor's smoothness, absent in earlier runs meaning per_step and 0") {
+TEST_CASE("run.json records the policy variant, the actor's smoothness and the exploration noise, absent in earlier runs meaning per_step, 0 and per_axis") {
   const fs::path dir = fresh_dir("run_json_policy");
   ex::RunConfig c;
   c.task = "card_sliding";
   c.policy = ex::PolicyVariant::held;
   c.actor_smoothness = 0.5;
+  c.shared_exploration = true;
   c.write(dir / "run.json");
   const ex::RunConfig back = ex::RunConfig::read(dir / "run.json");
   CHECK(back.policy == ex::PolicyVariant::held);
   CHECK(back.actor_smoothness == 0.5);
+  CHECK(back.shared_exploration);
   CHECK(back.difference(c).empty());
+  ex::RunConfig per_axis = c;
+  per_axis.shared_exploration = false;
+  CHECK(c.difference(per_axis).find("exploration_noise") != std::string::npos);  // a resume must match it
   nlohmann::json j = nlohmann::json::parse(text_of(dir / "run.json"));
+  CHECK(j.at("exploration_noise") == "shared");
   j.erase("policy");
   j.erase("actor_smoothness");
+  j.erase("exploration_noise");
   std::ofstream(dir / "run.json") << j.dump();
   const ex::RunConfig earlier = ex::RunConfig::read(dir / "run.json");
   CHECK(earlier.policy == ex::PolicyVariant::per_step);
   CHECK(earlier.actor_smoothness == 0.0);
+  CHECK_FALSE(earlier.shared_exploration);
+  j["exploration_noise"] = "everywhere";
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("'exploration_noise'") && Catch::Contains("everywhere"));
+  j.erase("exploration_noise");
   j["policy"] = "sometimes";
   std::ofstream(dir / "run.json") << j.dump();
   CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'policy'") && Catch::Contains("sometimes"));

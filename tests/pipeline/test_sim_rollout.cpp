@@ -30,18 +30,23 @@ namespace sim = hudor::sim;
 namespace ex = hudor::experiment;
 
 // One paper-sliding demonstration (seed 0) and its session, shared by the test cases of this process.
+/// The session options of task's simulated human demonstration at seed 0, made in dir/demo, the
+/// scene in dir/session.
+ex::TaskSessionOptions demonstrated(const std::string& task, const fs::path& dir) {
+  const fs::path source = hudor::test::source_dir();
+  const auto description = sim::load_task_description(source / "tasks" / (task + ".json"));
+  static_cast<void>(ex::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
+  ex::TaskSessionOptions o;
+  o.demo_dir = dir / "demo";
+  o.tasks_dir = source / "tasks";
+  o.robot_urdf = source / "robots" / "jaco_allegro.urdf";
+  o.scene_dir = dir / "session";
+  return o;
+}
+
 ex::SimTaskSession<Robot>& paper_session() {
   static std::unique_ptr<ex::SimTaskSession<Robot>> session = [] {
-    const fs::path dir = hudor::test::process_scratch_dir("pipeline_sim");
-    const fs::path source = hudor::test::source_dir();
-    const auto description = sim::load_task_description(source / "tasks" / "paper_sliding.json");
-    static_cast<void>(ex::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
-    ex::TaskSessionOptions o;
-    o.demo_dir = dir / "demo";
-    o.tasks_dir = source / "tasks";
-    o.robot_urdf = source / "robots" / "jaco_allegro.urdf";
-    o.scene_dir = dir / "session";
-    return std::make_unique<ex::SimTaskSession<Robot>>(ex::make_sim_session<Robot>(o));
+    return std::make_unique<ex::SimTaskSession<Robot>>(ex::make_sim_session<Robot>(demonstrated("paper_sliding", hudor::test::process_scratch_dir("pipeline_sim"))));
   }();
   return *session;
 }
@@ -294,4 +299,36 @@ TEST_CASE("the task session runs on any environment and judge: the simulator beh
   // steps.csv leaves the ground-truth columns empty and keeps the rest.
   const std::string rows = ex::step_csv_rows<Robot>("paper_sliding", "replay", 0, episode);
   CHECK(rows.rfind("paper_sliding,replay,0,0,,,,,,", 0) == 0);
+}
+
+TEST_CASE("a new object (tasks/new_objects, the paper's Fig. 5) swaps the robot's object and its mask, not the human video's") {
+  const fs::path dir = hudor::test::process_scratch_dir("pipeline_new_object");
+  const fs::path source = hudor::test::source_dir();
+  ex::TaskSessionOptions o = demonstrated("card_sliding", dir);
+  auto card = ex::make_sim_session<Robot>(o);
+  o.scene_dir = dir / "tea_bag";
+  o.object_file = source / "tasks" / "new_objects" / "card_sliding_tea_bag.json";
+  auto tea_bag = ex::make_sim_session<Robot>(o);
+  CHECK(tea_bag.task_file() == card.task_file());  // a run's identity is the task's file
+  CHECK(tea_bag.description().variant == "tea_bag");
+  CHECK(card.description().variant.empty());
+  REQUIRE(tea_bag.task().description().object_mass_kg.has_value());
+  CHECK(*tea_bag.task().description().object_mass_kg == Approx(0.002));
+  CHECK(tea_bag.description().mask_hsv != card.description().mask_hsv);
+  // The human handled the card: the human video is tracked with the card's mask, as before.
+  CHECK(tea_bag.human_reference().tracks.positions == card.human_reference().tracks.positions);
+  CHECK(tea_bag.demo_object_location() == card.demo_object_location());
+  // The robot's scene holds the tea bag, which its mask finds and tracks (the card's would not).
+  const std::vector<hudor::env::ObjectPose> start = card.sample_objects(ex::dev_start(0));
+  const auto episode = tea_bag.run(start, nullptr, pl::ResidualMode::replay, true, "tea bag replay");
+  CHECK(episode.rollout.tracks.num_points() > 10);
+  CHECK(episode.rollout.tracks.positions.allFinite());
+  const auto on_card = card.run(start, nullptr, pl::ResidualMode::replay, true, "card replay");
+  CHECK(episode.trace.back().object_pose.translation() != on_card.trace.back().object_pose.translation());
+  // Another task's new object, or a task's own file, is refused naming the file and the field.
+  o.object_file = source / "tasks" / "new_objects" / "bread_picking_peg.json";
+  CHECK_THROWS_WITH(ex::load_task_definition(o), Catch::Contains("bread_picking_peg.json") && Catch::Contains("'task'") &&
+                                                     Catch::Contains("bread_picking"));
+  o.object_file = source / "tasks" / "card_sliding.json";
+  CHECK_THROWS_WITH(ex::load_task_definition(o), Catch::Contains("card_sliding.json") && Catch::Contains("'variant'"));
 }

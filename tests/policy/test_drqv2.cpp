@@ -499,6 +499,22 @@ TEST_CASE("an action repeat holds each decision and stores one transition per de
   CHECK_THROWS_WITH((ResidualPolicy<float, 4>{config}), Catch::Contains("action_repeat = 0"));
 }
 
+/// One training episode of 5 steps from random targets (seed), handed to the learner with a reward
+/// of -1 a step: the residuals; o is left at the last observation.
+static std::vector<Eigen::Matrix<float, 12, 1>> five_step_episode(ResidualPolicy<float, 4>& policy, std::uint64_t seed,
+                                                                  ResidualObservation<float, 4>& o) {
+  Rng rng(seed);
+  policy.begin_episode();
+  std::vector<Eigen::Matrix<float, 12, 1>> residuals;
+  for (int t = 0; t < 5; ++t) {
+    for (int i = 0; i < 12; ++i) o.targets[i] = static_cast<float>(rng.normal());
+    residuals.push_back(policy.act(o));
+  }
+  policy.end_episode(std::vector<double>(5, -1.0), o);
+  REQUIRE(policy.learner().replay().num_sampleable() == 5);
+  return residuals;
+}
+
 TEST_CASE("shared axes: one learned residual per axis, commanded on every explored fingertip", "[policy][residual]") {
   ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_card_sliding);
   // x and z of every fingertip but the index's x (index, middle, ring, thumb x xyz).
@@ -510,18 +526,10 @@ TEST_CASE("shared axes: one learned residual per axis, commanded on every explor
     ResidualPolicy<float, 4> policy(config);
     CHECK(policy.learner().config().action_dim == 3);
     CHECK(policy.learner().config().action_mask == std::vector<double>{1.0, 0.0, 1.0});
-    Rng rng(11);
     ResidualObservation<float, 4> o;
-    policy.begin_episode();
-    std::vector<Eigen::Matrix<float, 12, 1>> residuals;
-    for (int t = 0; t < 5; ++t) {
-      for (int i = 0; i < 12; ++i) o.targets[i] = static_cast<float>(rng.normal());
-      residuals.push_back(policy.act(o));
-    }
-    policy.end_episode(std::vector<double>(5, -1.0), o);
+    const std::vector<Eigen::Matrix<float, 12, 1>> residuals = five_step_episode(policy, 11, o);
     const float limit = static_cast<float>(config.residual_limit_m);
     const auto& replay = policy.learner().replay();
-    REQUIRE(replay.num_sampleable() == 5);
     for (int t = 0; t < 5; ++t) {
       const Eigen::Matrix<float, 12, 1>& r = residuals[static_cast<std::size_t>(t)];
       INFO("explore " << explore << " step " << t);
@@ -545,6 +553,43 @@ TEST_CASE("shared axes: one learned residual per axis, commanded on every explor
     for (const int i : {2, 5, 8, 11}) CHECK(e[i] == limit * pi[2]);
     CHECK(e[0] == 0.0f);
   }
+}
+
+TEST_CASE("shared exploration: the exploring episodes shift the explored fingertips together", "[policy][residual]") {
+  ResidualPolicyConfig<4> config = hudor::test::config_for(hudor::test::k_card_sliding);
+  config.exploration_mask = {false, false, true, true, false, true, true, false, true, true, false, true};
+  config.ou_start = OuStart::stationary;
+  config.learner.num_seed_steps = 1000;  // no updates
+  const auto episode = [&](bool shared, std::int64_t explore) {
+    config.shared_exploration = shared;
+    config.learner.num_expl_steps = explore;
+    ResidualPolicy<float, 4> policy(config);
+    CHECK(policy.learner().config().action_dim == 12);  // the actor keeps one output per fingertip axis
+    ResidualObservation<float, 4> o;
+    const std::vector<Eigen::Matrix<float, 12, 1>> residuals = five_step_episode(policy, 5, o);
+    const auto& replay = policy.learner().replay();
+    const float limit = static_cast<float>(config.residual_limit_m);
+    for (int t = 0; t < 5; ++t)  // the learner stores each fingertip axis's commanded residual
+      for (int i = 0; i < 12; ++i) CHECK(replay.action(t)[i] == Approx(residuals[static_cast<std::size_t>(t)][i] / limit));
+    return residuals;
+  };
+  // Exploring: x is the middle's on the middle, ring and thumb, z the index's on every fingertip.
+  for (const auto& r : episode(true, 1000)) {
+    CHECK(r[0] == 0.0f);
+    CHECK(r[3] != 0.0f);
+    for (const int i : {6, 9}) CHECK(r[i] == r[3]);
+    for (const int i : {5, 8, 11}) CHECK(r[i] == r[2]);
+    for (const int i : {1, 4, 7, 10}) CHECK(r[i] == 0.0f);
+  }
+  // The reference's noise: one process per fingertip axis.
+  for (const auto& r : episode(false, 1000)) {
+    CHECK_FALSE((r[6] == r[3] && r[9] == r[3]));
+    CHECK_FALSE((r[5] == r[2] && r[8] == r[2] && r[11] == r[2]));
+  }
+  // After the exploring episodes the noise is the reference's again (re-anchored per axis).
+  const auto after = episode(true, 0);
+  const auto reference = episode(false, 0);
+  for (std::size_t t = 0; t < after.size(); ++t) CHECK(after[t] == reference[t]);
 }
 
 TEST_CASE("invalid configurations are rejected naming the field", "[policy][drqv2]") {

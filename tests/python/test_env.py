@@ -101,7 +101,7 @@ def test_seeding_gives_the_same_episode_and_the_end_is_a_time_limit(env):
     np.testing.assert_array_equal(first[0], second[0])
     np.testing.assert_array_equal(first[1], second[1])
     obs, rewards, info, terminated, truncated = first
-    assert len(rewards) == env.max_episode_steps and truncated and not terminated  # paper sliding: episode_end bootstrap
+    assert len(rewards) == env.max_episode_steps and terminated and not truncated  # hudor-train's default: a terminal end
     np.testing.assert_array_equal(rewards[:-1], 0.0)
     assert rewards[-1] == pytest.approx(info["rewards"].sum()) and len(info["rewards"]) == env.max_episode_steps
     assert np.all(info["rewards"] <= 0) and isinstance(info["success"], bool) and info["refusals"] == []

@@ -133,6 +133,7 @@ template <RobotModel Robot>
 [[nodiscard]] inline std::vector<std::pair<std::filesystem::path, std::string>> evaluation_inputs(const EvaluationRequest& request,
                                                                                                   const TaskSessionOptions& options) {
   std::vector<std::pair<std::filesystem::path, std::string>> inputs{{options.demo_dir, "--demo"}, {options.tasks_dir, "--tasks"}, {options.robot_urdf, "--robot"}};
+  if (!options.object_file.empty()) inputs.emplace_back(options.object_file, "--object");
   if (!request.runs) return inputs;
   for (const std::string& method : request.methods) {
     if (method == "constant")

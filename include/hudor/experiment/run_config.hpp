@@ -62,6 +62,15 @@ namespace hudor::experiment {
   return std::nullopt;
 }
 
+/// run.json 'exploration_noise' (hudor-train --exploration-noise): "shared" is
+/// ResidualPolicyConfig::shared_exploration, "per_axis" the reference's.
+[[nodiscard]] inline const char* exploration_noise_name(bool shared) { return shared ? "shared" : "per_axis"; }
+[[nodiscard]] inline std::optional<bool> parse_exploration_noise(const std::string& word) {
+  if (word == "shared") return true;
+  if (word == "per_axis") return false;
+  return std::nullopt;
+}
+
 /// The residual policies a run can learn (run.json 'policy', hudor-train --policy).
 enum class PolicyVariant {
   per_step,  ///< the paper's: a correction of each explored fingertip axis at every 5 Hz step
@@ -91,12 +100,19 @@ struct RunConfig {
   /// at 1 the music box run learned (17/20 successes in episodes 141-160) and collapsed (0/20 in
   /// 181-200); at 4 it held 14/20 (docs/results.md).
   int updates_per_step = 4;
-  /// ResidualPolicyConfig::terminal_episode_end: run.json 'episode_end' "terminal", or "bootstrap"
-  /// (the reference's) at an episode's end.
-  bool terminal_episode_end = false;
+  /// ResidualPolicyConfig::terminal_episode_end: run.json 'episode_end' "terminal" (the default:
+  /// nothing follows the replayed demonstration's end), or "bootstrap" (the reference's, DrQ-v2's
+  /// time-limit convention). Chosen with shared_exploration on dev starts (docs/sim_tasks_gap.md,
+  /// deviation 19).
+  bool terminal_episode_end = true;
   /// DrqV2Config::actor_smoothness: the weight of the actor's temporal smoothness term (0: the
   /// reference's learner).
   double actor_smoothness = 0.0;
+  /// ResidualPolicyConfig::shared_exploration: run.json 'exploration_noise' "shared" (the default:
+  /// the exploring episodes shift the explored fingertips together) or "per_axis" (the reference's:
+  /// one OU process per fingertip axis). hudor-train --exploration-noise. Chosen with the terminal
+  /// episode end on dev starts (docs/sim_tasks_gap.md, deviation 19).
+  bool shared_exploration = true;
   /// Validation (pipeline::ValidationSelector): after every validate_every learning episodes the
   /// policy's mean action plays validate_episodes episodes on dev starts 0, 1, .. (start_sets.hpp),
   /// logged in validation.csv, and best_checkpoint.bin is the policy with
@@ -124,7 +140,7 @@ struct RunConfig {
             {"policy", policy_variant_name(policy)}, {"seed", seed},
             {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step},
             {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"actor_smoothness", actor_smoothness},
-            {"validate_every", validate_every},
+            {"exploration_noise", exploration_noise_name(shared_exploration)}, {"validate_every", validate_every},
             {"validate_episodes", validate_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
             {"grid_size", grid_size}, {"envs", envs}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
             {"demo_dir", demo_dir}};
@@ -164,6 +180,10 @@ struct RunConfig {
       c.actor_smoothness = j.value("actor_smoothness", 0.0);  // absent in earlier runs: none
       if (!(c.actor_smoothness >= 0.0) || !std::isfinite(c.actor_smoothness))
         throw ExperimentError(path.string() + ": field 'actor_smoothness' = " + std::to_string(c.actor_smoothness) + " is not finite and non-negative");
+      const std::string noise = j.value("exploration_noise", std::string("per_axis"));  // absent in earlier runs: the reference's
+      const std::optional<bool> shared = parse_exploration_noise(noise);
+      if (!shared) throw ExperimentError(path.string() + ": field 'exploration_noise' is '" + noise + "', not per_axis or shared");
+      c.shared_exploration = *shared;
       c.validate_every = j.value("validate_every", 0);  // absent in earlier runs: no validation
       c.validate_episodes = j.value("validate_episodes", 0);
       if (c.validate_every < 0 || (c.validate_every > 0 && c.validate_episodes < 1))
@@ -239,6 +259,7 @@ template <int Tips>
   const bool held = run.policy == PolicyVariant::held;
   c.action_repeat = held ? std::max(1, actions_per_episode) : task.action_repeat;
   c.shared_axes = held || task.shared_axes;
+  c.shared_exploration = run.shared_exploration && !c.shared_axes;  // shared axes explore shared already
   const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * policy::decisions_in(actions_per_episode, c.action_repeat);
   c.learner.num_expl_steps = explore;
   c.learner.num_seed_steps = explore;

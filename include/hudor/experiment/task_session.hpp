@@ -50,23 +50,41 @@ struct TaskSessionOptions {
   std::uint64_t start_seed = 0;      ///< draws the demonstration's object start when simulation.json records none
   bool colour_table = true;          ///< the trackers' MaskGuidedOptions::colour_table (false: the reference masks)
   bool render_depth = false;         ///< the camera's depth too (the point-cloud policy; sim_session.hpp)
+  /// A new object's task file (tasks/new_objects/<task>_<variant>.json, the paper's Fig. 5): the
+  /// robot's scene, its tracking mask and success are that file's, while the human video is still
+  /// tracked with the task's own mask (the human handled the task's object). Empty: the task's object.
+  std::filesystem::path object_file;
 };
 
 /// What a session learns from: the demonstration, its task file and the task's geometry.
 struct TaskDefinition {
   retarget::Demonstration demo;
-  std::filesystem::path task_file;
-  sim::TaskDescription description;
+  std::filesystem::path task_file;  ///< the task's own file (a run's identity), also with a new object
+  sim::TaskDescription description;  ///< the robot's scene: the task's, or the new object's
   std::unique_ptr<sim::SimTask> task;
+  /// The task's own description when description is a new object's (the object the human handled:
+  /// its mask and surface height track and locate it in the human video); empty: description.
+  std::optional<sim::TaskDescription> human_object;
 };
 
 /// Loads the demonstration of options.demo_dir and its task file (options.task, or the one the
-/// demonstration names), throwing (the loaders' errors) naming the file and the field.
+/// demonstration names), and options.object_file's new object over it, throwing (the loaders'
+/// errors) naming the file and the field.
 [[nodiscard]] inline TaskDefinition load_task_definition(const TaskSessionOptions& options) {
   TaskDefinition d;
   d.demo = retarget::load_demonstration(options.demo_dir);
   d.task_file = options.tasks_dir / ((options.task.empty() ? d.demo.task : options.task) + ".json");
   d.description = sim::load_task_description(d.task_file);
+  if (!options.object_file.empty()) {
+    sim::TaskDescription object = sim::load_task_description(options.object_file);
+    if (object.task != d.description.task)
+      throw ExperimentError(options.object_file.string() + ": field 'task' = '" + object.task + "': a new object of another task than " +
+                            d.task_file.string() + "'s '" + d.description.task + "'");
+    if (object.variant.empty())
+      throw ExperimentError(options.object_file.string() + ": no field 'variant': not a new object's task file (tasks/new_objects/)");
+    d.human_object = std::move(d.description);
+    d.description = std::move(object);
+  }
   d.task = sim::make_task(d.description);
   return d;
 }
@@ -103,13 +121,21 @@ class TaskSession {
         judge_(std::move(judge)),
         q_home_(q_home) {
     if (!env_) throw ExperimentError("TaskSession: no environment");
+    const std::filesystem::path& object_file = options.object_file.empty() ? task_file_ : options.object_file;
     try {
       observer_options_.mask_hsv = tracking::parse_hsv_range(description_.mask_hsv);
     } catch (const hudor::Error& e) {
-      throw ExperimentError(task_file_.string() + ": field 'object.mask_hsv': " + e.what());
+      throw ExperimentError(object_file.string() + ": field 'object.mask_hsv': " + e.what());
     }
     observer_options_.grid_size = options.grid_size;
     observer_options_.points = reward_settings().points;  // the observation's motion scores the rewards' points
+    human_observer_options_ = observer_options_;
+    human_surface_height_m_ = definition.human_object ? definition.human_object->object_surface_height_m : description_.object_surface_height_m;
+    try {
+      human_observer_options_.mask_hsv = tracking::parse_hsv_range(definition.human_object ? definition.human_object->mask_hsv : description_.mask_hsv);
+    } catch (const hudor::Error& e) {
+      throw ExperimentError(task_file_.string() + ": field 'object.mask_hsv': " + e.what());
+    }
     safety_ = std::make_unique<env::SafetyLayer<Env>>(*env_, safety_limits(*env_));
     // a_r: the demonstration aligned at the control rate, in the robot base frame (the rollout
     // solves the IK of each step itself).
@@ -162,10 +188,11 @@ class TaskSession {
     return replay_ik<Robot>(env_->robot_base_pose(), *task_, objects);
   }
   [[nodiscard]] const pipeline::ObjectObserverOptions& observer_options() const { return observer_options_; }
-  /// A tracker for one video (the human's or a rollout's).
-  [[nodiscard]] Tracker make_tracker() const {
+  /// A tracker for one video: a rollout's, or with human the human video's (the task's own object
+  /// when TaskSessionOptions::object_file sets a new one in the robot's scene).
+  [[nodiscard]] Tracker make_tracker(bool human = false) const {
     tracking::MaskGuidedOptions options;
-    options.mask_hsv = observer_options_.mask_hsv;
+    options.mask_hsv = (human ? human_observer_options_ : observer_options_).mask_hsv;
     options.restart_grid = observer_options_.grid_size;
     options.colour_table = options_.colour_table;
     return Tracker(options);
@@ -313,9 +340,10 @@ class TaskSession {
   }
 
  private:
-  [[nodiscard]] Eigen::Vector3d locate(const cv::Mat& bgr, const std::string& what) const {
-    const cv::Mat mask = pipeline::object_mask(bgr, observer_options_, what);
-    return pipeline::back_project_to_plane(env_->camera(), pipeline::mask_centroid_px(mask), description_.object_surface_height_m);
+  [[nodiscard]] Eigen::Vector3d locate(const cv::Mat& bgr, const std::string& what, bool human = false) const {
+    const cv::Mat mask = pipeline::object_mask(bgr, human ? human_observer_options_ : observer_options_, what);
+    return pipeline::back_project_to_plane(env_->camera(), pipeline::mask_centroid_px(mask),
+                                           human ? human_surface_height_m_ : description_.object_surface_height_m);
   }
 
   void build_human_reference() {
@@ -324,14 +352,14 @@ class TaskSession {
     vision::DemonstrationFrameReader reader(options_.demo_dir, demo_);
     const std::string what = options_.demo_dir.string() + " (human video)";
     const std::vector<int>& wanted = aligned_.frame_index;
-    pipeline::ObjectObserver<Tracker> observer(make_tracker(), observer_options_, static_cast<int>(wanted.size()));
+    pipeline::ObjectObserver<Tracker> observer(make_tracker(true), human_observer_options_, static_cast<int>(wanted.size()));
     std::vector<cv::Mat> frames;
     std::size_t next = 0;
     for (int k = 0; next < wanted.size(); ++k) {
       const cv::Mat frame = reader.next();
       if (frame.empty()) throw ExperimentError(options_.demo_dir.string() + ": the video ends before frame " + std::to_string(wanted[next]));
       if (k == 0) {
-        demo_location_ = locate(frame, what);
+        demo_location_ = locate(frame, what, true);
         observer.begin(frame, what);
       }
       const bool keep = k == wanted[next];
@@ -359,6 +387,8 @@ class TaskSession {
   Judge judge_;
   Configuration<Robot> q_home_;
   pipeline::ObjectObserverOptions observer_options_;
+  pipeline::ObjectObserverOptions human_observer_options_;  ///< the human video's (its object's mask)
+  double human_surface_height_m_ = 0.0;                      ///< the human's object's visible top above the table
   std::unique_ptr<env::SafetyLayer<Env>> safety_;
   retarget::AlignedDemonstration aligned_;
   std::vector<TipPositions<Robot>> targets_;

@@ -140,6 +140,8 @@ class ScheduledOuNoise {
     return policy_residual;
   }
 
+  /// Whether global_step is in the exploring episodes (the residual is the OU value alone).
+  [[nodiscard]] bool exploring(std::int64_t global_step) const { return global_step < num_expl_steps_; }
   [[nodiscard]] const OuNoise<Scalar, Dim>& process() const { return noise_; }
   void save(CheckpointWriter& w, const std::string& name) const { noise_.save(w, name); }
   void load(CheckpointReader& r, const std::string& name) { noise_.load(r, name); }

@@ -95,6 +95,12 @@ struct ResidualPolicyConfig {
   /// (the reference's): the actor has 3 outputs, each commanded on that axis of every fingertip the
   /// mask explores it on. For an error common to the fingertips (a tracking depth bias).
   bool shared_axes = false;
+  /// Exploring episodes (scheduled OU, before learning starts) play one OU process per axis (x, y,
+  /// z), commanded on that axis of every fingertip the mask explores it on, instead of one process
+  /// per fingertip axis (the reference's): each exploring episode shifts the explored fingertips
+  /// together, as one of hudor-gap's constant corrections does. The actor keeps one output per
+  /// fingertip axis, and after the exploring episodes the noise is the reference's again.
+  bool shared_exploration = false;
 };
 
 /// The decisions of an episode of `steps` control steps with an action repeat (rounded up: the
@@ -164,7 +170,8 @@ class ResidualPolicy {
       if (config_.exploration == ResidualExploration::scheduled_ou) {
         residual_ = ou_.explore(residual_, global_step(), decision, explore_rng_);
         // Shared axes: each axis's noise is its leading fingertip's (one OU process per axis).
-        if (config_.shared_axes)
+        // Shared exploration: the same, while the exploring episodes last.
+        if (config_.shared_axes || (config_.shared_exploration && ou_.exploring(global_step())))
           for (int i = 0; i < axes; ++i) residual_[i] = residual_[leader_[static_cast<std::size_t>(i % 3)]];
       }
       episode_obs_.col(decision) = obs;
@@ -227,7 +234,7 @@ class ResidualPolicy {
   /// learner of another configuration or one in the middle of an episode.
   void act_as(const ResidualPolicy& learner, std::int64_t step, std::uint64_t stream_seed) {
     if (learner.config_.action_repeat != config_.action_repeat || learner.config_.shared_axes != config_.shared_axes ||
-        learner.config_.exploration_mask != config_.exploration_mask || learner.config_.residual_limit_m != config_.residual_limit_m)
+        learner.config_.shared_exploration != config_.shared_exploration || learner.config_.exploration_mask != config_.exploration_mask || learner.config_.residual_limit_m != config_.residual_limit_m)
       throw PolicyError("ResidualPolicy::act_as: the learner's configuration differs from this actor's");
     if (learner.episode_step_ != 0) throw PolicyError("ResidualPolicy::act_as: the learner is in the middle of an episode");
     SplitMix64 seeds(stream_seed);
