@@ -4,7 +4,9 @@
 #   - demonstration seed 0: replay, constant, HuDOR, Point-OT, Image-OT on the four tasks, and HuDOR
 #     at training seeds 1 and 2 beside training seed 0 (the run-to-run spread);
 #   - demonstration seeds 1 and 2: replay, constant and HuDOR;
-#   - the held variant hudor_held on the card at demonstration seed 0 (--held-tasks).
+#   - the held variant hudor_held on the card at demonstration seed 0 (--held-tasks);
+#   - seed 0's replay, constant and HuDOR on every new object of tasks/new_objects/ of those tasks
+#     (hudor-eval --object, the paper's Fig. 5; rows in new_objects.jsonl).
 # HuDOR is the paper's per-step residual; constant is the replay plus the correction with the
 # highest HuDOR reward on hudor-gap's grid over dev starts (--gap-starts, its levels per task), its
 # grid's episodes reported as its budget. Then results.jsonl, a table with 95 % Wilson intervals and
@@ -142,6 +144,33 @@ done
 if ! hudor_wait "${pids[@]}"; then
   echo "results.sh: an evaluation failed (its .err beside it under $out)" >&2
   exit 1
+fi
+
+# 4. New objects (the paper's Fig. 5): seed 0's policies, not retrained, on each new object of
+# tasks/new_objects/ (its scene, mask and success; the human video the task's own) on the test starts.
+objects_dir="${HUDOR_TASKS_DIR:-$here/../tasks}/new_objects"
+: > "$out/new_objects.jsonl"
+if [[ " $seeds " == *" 0 "* ]] && [ -d "$objects_dir" ]; then
+  pids=()
+  for file in "$objects_dir"/*.json; do
+    [ -e "$file" ] || continue
+    name="$(basename "$file" .json)"
+    task=""
+    for t in $tasks; do [[ "$name" == "$t"_* ]] && task="$t"; done
+    [ -n "$task" ] || continue
+    dir="$out/seed0/$task"
+    hudor_at_most "$jobs"
+    echo "== [$task, demonstration seed 0] new object ${name#"$task"_}: replay, constant, hudor on $configs test starts"
+    "$build/examples/hudor_eval/hudor-eval" --demo "$dir/demo" --runs "$dir/runs" --methods replay,constant,hudor --object "$file" \
+      --configs "$configs" --out "$dir/object_$name" --json-out "$dir/object_$name.jsonl" "${hudor_tasks_flag[@]}" \
+      > "$dir/object_$name.out" 2> "$dir/object_$name.err" &
+    pids+=($!)
+  done
+  if ! hudor_wait "${pids[@]}"; then
+    echo "results.sh: a new object's evaluation failed (its .err beside it under $out)" >&2
+    exit 1
+  fi
+  find "$out/seed0" -name "object_*.jsonl" -exec cat {} + > "$out/new_objects.jsonl"
 fi
 
 cat "$out"/seed*/*/eval*.jsonl > "$out/results.jsonl"
