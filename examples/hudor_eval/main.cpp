@@ -116,11 +116,9 @@ int run(int argc, char** argv) {
   const std::string task = session.description().task;
   const std::string unit = session.description().success_unit;
   std::vector<nlohmann::json> rows;
-  const ex::EvaluationContext context{request.starts, ex::simulated_demo_seed(options.demo_dir), request.area_scale, request.offset, request.checkpoint};
-  for (const ex::MethodResult& r : *results) {
-    rows.push_back(ex::summary_row(task, unit, r, context));
-    rows.back()["object"] = session.description().variant;
-  }
+  const ex::EvaluationContext context{request.starts, ex::simulated_demo_seed(options.demo_dir), request.area_scale, request.offset, request.checkpoint,
+                                      session.description().variant};
+  for (const ex::MethodResult& r : *results) rows.push_back(ex::summary_row(task, unit, r, context));
   ex::write_evaluation_outputs<Robot>(request, task, *results, rows);
   if (json) {
     for (const nlohmann::json& row : rows) std::cout << row.dump() << "\n";

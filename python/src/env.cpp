@@ -215,10 +215,8 @@ class SimSession {
     ex::EvaluationProgress progress;
     progress.total = configs;
     if (!ex::evaluate_method(s, request, r, play, progress)) throw py::value_error("evaluate: stopped by a signal");
-    const ex::EvaluationContext context{*set, demo_seed_, area_scale, offset, checkpoint};
-    nlohmann::json row = ex::summary_row(s.description().task, s.description().success_unit, r, context);
-    row["object"] = s.description().variant;  // as hudor-eval's rows ("": the task's own object)
-    return row.dump();
+    const ex::EvaluationContext context{*set, demo_seed_, area_scale, offset, checkpoint, s.description().variant};
+    return ex::summary_row(s.description().task, s.description().success_unit, r, context).dump();
   }
 
   CheckpointPolicy load_policy(const std::filesystem::path& runs, const std::string& method, const std::string& checkpoint) {

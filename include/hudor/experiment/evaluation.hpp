@@ -281,6 +281,7 @@ struct EvaluationContext {
   double area_scale = 1.0;
   bool offset = true;
   std::string checkpoint = "best";
+  std::string object;  ///< the new object's variant (TaskSessionOptions::object_file; "": the task's own)
 };
 
 /// The protocol's JSON row of a method (mean and population std of the measure); throws
@@ -309,6 +310,7 @@ struct EvaluationContext {
   return {{"task", task},
           {"method", r.method},
           {"start_set", start_set_name(context.starts)},
+          {"object", context.object},
           {"demo_seed", optional_seed(context.demo_seed)},
           {"training_seed", optional_seed(r.training_seed)},
           {"episodes_trained", r.episodes_trained},
