@@ -1,11 +1,16 @@
 // hudor-bc-train and hudor-eval's BC methods end to end on a tiny budget (the fixture's simulated
 // paper-sliding demonstration, a second one made here): the refusal of bad arguments before any
 // replay, a training run that writes its settings, a log row an epoch, a checkpoint and the loss
-// plot and that, resumed, repeats the straight run byte for byte, and the evaluation of a BC run
-// with the protocol's fields (and a missing run folder named).
+// plot and that, resumed, repeats the straight run byte for byte (after a stop and after kills at
+// random instants), and the evaluation of a BC run with the protocol's fields (and a missing run
+// folder named).
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -14,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app_test_support.hpp"
+#include "kill_loop.hpp"
+#include "process.hpp"
 
 using namespace hudor::test::apps;
 
@@ -140,5 +147,48 @@ TEST_CASE("hudor-eval plays a tiny BC run with the protocol's fields and names a
   CHECK(one_line(missing.err));
   CHECK(missing.err.find((runs / "bc_30").string() + "' of method bc_30") != std::string::npos);
   CHECK(missing.err.find("is missing") != std::string::npos);
+  fs::remove_all(scratch);
+}
+
+TEST_CASE("a hudor-bc-train run killed at random instants and resumed each time ends as an uninterrupted run") {
+  // The README's claim: --resume continues bit for bit, also after a kill (not only a stop).
+  // Kills land in the demonstrations' replay, in epochs, in log and checkpoint writes and in the plot.
+  const fs::path scratch = scratch_dir("bc_kill");
+  const fs::path straight = scratch / "straight", killed = scratch / "killed";
+  // Longer in training than in the replay of the demonstration, and kills over half the straight
+  // run's time: most land in the replay or in epochs, and few runs end by themselves.
+  const std::string budget = " --epochs 50 --steps-per-epoch 60 --vqvae-steps 120 --batch 4 --quiet";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Run s = run(train_command(straight, budget), scratch);
+  const double straight_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  INFO(s.err);
+  REQUIRE(s.exit_code == 0);
+
+  const KillLoop loop =
+      kill_and_resume([&](bool resume) { return train_command(killed, budget + (resume ? " --resume" : "")); }, scratch, killed, "train_log.csv",
+                      0.5 * straight_s, 12, 29);
+  std::ostringstream where;
+  for (const std::size_t n : loop.rows_at_kill) where << n << ' ';
+  std::cout << "bc kill test: " << loop.kills << " kills in " << loop.cycles << " runs (uninterrupted: " << straight_s << " s); epochs logged at each kill: "
+            << where.str() << "\n";
+  CHECK(std::set<std::size_t>(loop.rows_at_kill.begin(), loop.rows_at_kill.end()).size() >= 3);  // kills spread over the run
+
+  auto names = entries(killed), reference_names = entries(straight);
+  std::sort(names.begin(), names.end());
+  std::sort(reference_names.begin(), reference_names.end());
+  CHECK(names == reference_names);  // no temporary left
+  for (const char* file : {"checkpoint.bin", "run.json", "loss.dat"}) {
+    INFO(file);
+    CHECK(bytes(killed / file) == bytes(straight / file));
+  }
+  CHECK(replaced(bytes(killed / "loss.gp"), killed.string(), straight.string()) == bytes(straight / "loss.gp"));
+  // The log: every column but the epoch's time (the last).
+  const auto a = lines_of(straight / "train_log.csv"), b = lines_of(killed / "train_log.csv");
+  REQUIRE(a.size() == 51);
+  REQUIRE(b.size() == a.size());
+  for (std::size_t row = 0; row < a.size(); ++row) {
+    INFO("row " << row);
+    CHECK(b[row].substr(0, b[row].rfind(',')) == a[row].substr(0, a[row].rfind(',')));
+  }
   fs::remove_all(scratch);
 }
