@@ -5,7 +5,9 @@
 #   2. its open-loop replay on the JACO + Allegro (calibration, 5 Hz alignment, arm + hand IK,
 #      every command through the safety layer) with the task's success measure;
 #   3. online residual RL with the HuDOR object-motion reward and the Point-OT and Image-OT
-#      baselines (progress line per episode; CSV logs, checkpoints and PNG plots per run);
+#      baselines, two at a time (one status line per run, redrawn in place on a terminal; each
+#      run's output in runs/<reward>.out, every episode in runs/<reward>/progress.log; CSV logs,
+#      checkpoints and PNG plots per run);
 #   4. the evaluation table over 10 object starts: replay, HuDOR, Point-OT, Image-OT.
 # About 8 minutes on 2 cores after the build with the defaults (300 episodes a run, 150 exploring).
 #   scripts/demo.sh [--task NAME] [--seed S] [--episodes N] [--configs N] [--jobs J] [--out DIR]
@@ -25,7 +27,7 @@ while [ $# -gt 0 ]; do
     --configs) configs="${2:?--configs needs a number}"; shift 2 ;;
     --jobs) jobs="${2:?--jobs needs a number}"; shift 2 ;;
     --out) out="${2:?--out needs a folder}"; shift 2 ;;
-    -h|--help) sed -n 2,11p "${BASH_SOURCE[0]}"; exit 0 ;;
+    -h|--help) sed -n 2,13p "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "demo.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done

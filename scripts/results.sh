@@ -82,7 +82,7 @@ for seed in $seeds; do
   for task in $tasks; do
     dir="$out/seed$seed/$task"
     hudor_at_most "$jobs"
-    echo "== [$task, demonstration seed $seed] hudor-gap on $gap_starts dev starts -> $dir/runs/constant/gap.json"
+    hudor_say "== [$task, demonstration seed $seed] hudor-gap on $gap_starts dev starts -> $dir/runs/constant/gap.json"
     "$build/examples/hudor_gap/hudor-gap" --demo "$dir/demo" --levels "$(levels_of "$task")" --starts "$gap_starts" \
       --out "$dir/runs/constant/gap.json" "${hudor_tasks_flag[@]}" > "$dir/runs/constant/gap.out" 2> "$dir/runs/constant/gap.err" &
     pids+=($!)
@@ -90,29 +90,33 @@ for seed in $seeds; do
     [ "$seed" = 0 ] && rewards="hudor point_ot image_ot"
     for reward in $rewards; do
       hudor_at_most "$jobs"
-      echo "== [$task, demonstration seed $seed] training $reward (training seed 0, $episodes episodes)"
+      hudor_say "== [$task, demonstration seed $seed] training $reward (training seed 0, $episodes episodes)"
       hudor_train "$dir/demo" "$dir/runs/$reward" "$reward" "$episodes" 0 > "$dir/runs/$reward.out" 2>&1 &
       pids+=($!)
+      hudor_status_add $! "$dir/runs/$reward.out"
     done
     if [ "$seed" = 0 ]; then
       for training_seed in $training_seeds; do
         hudor_at_most "$jobs"
-        echo "== [$task, demonstration seed 0] training hudor at training seed $training_seed"
+        hudor_say "== [$task, demonstration seed 0] training hudor at training seed $training_seed"
         mkdir -p "$dir/runs_training_seed$training_seed"
         hudor_train "$dir/demo" "$dir/runs_training_seed$training_seed/hudor" hudor "$episodes" "$training_seed" \
           > "$dir/runs_training_seed$training_seed/hudor.out" 2>&1 &
         pids+=($!)
+        hudor_status_add $! "$dir/runs_training_seed$training_seed/hudor.out"
       done
       if [[ " $held_tasks " == *" $task "* ]]; then
         hudor_at_most "$jobs"
-        echo "== [$task, demonstration seed 0] training hudor_held (the held variant)"
+        hudor_say "== [$task, demonstration seed 0] training hudor_held (the held variant)"
         hudor_train "$dir/demo" "$dir/runs/hudor_held" hudor "$episodes" 0 --policy held > "$dir/runs/hudor_held.out" 2>&1 &
         pids+=($!)
+        hudor_status_add $! "$dir/runs/hudor_held.out"
       fi
     fi
   done
 done
 if ! hudor_wait "${pids[@]}"; then
+  hudor_status_clear
   echo "results.sh: a grid or a training run failed (its .err / .out beside it under $out)" >&2
   exit 1
 fi

@@ -25,6 +25,11 @@
 // process per axis (policy::ResidualPolicyConfig::shared_exploration); per_axis is the reference's.
 // --envs N plays N environments in parallel, one thread each, in rounds of N episodes from the same
 // policy, learnt from in episode order (experiment::train; run.json 'envs'); default 1.
+// Progress: one status line (episode, successes of the last 25, reward, ETA), redrawn in place when
+// stderr is a terminal, every 10th episode's appended otherwise, with --quiet only the last; each
+// episode's full line (timings included) and every message in --out's progress.log.
+
+#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
@@ -77,6 +82,7 @@ int run(int argc, char** argv) {
   request.episodes = args.integer("--episodes", 60, 1, hudor::SizeBounds::episodes);
   request.resume = args.has("--resume");
   request.quiet = args.has("--quiet");
+  request.terminal = hudor::is_terminal(STDERR_FILENO);
   request.save_frames = args.has("--save-frames");
   hudor::check_creatable_folder<ex::ExperimentError>(request.out, "--out");  // before the session's work
 

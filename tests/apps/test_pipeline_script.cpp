@@ -2,7 +2,7 @@
 // called: a second call keeps what the first wrote, renamed aside (issue 14: it deleted the task's
 // folder on every call), a failed training fails the call, and trainings that all succeed never
 // fail it (wait -n missed a training that ended before it was called: 3 of 40 calls with these
-// stand-ins failed).
+// stand-ins failed), and runs side by side each have one whole status line (issue 27).
 
 #include <sys/wait.h>
 
@@ -108,6 +108,59 @@ TEST_CASE("pipeline.sh never reports a failed training when every training succe
     REQUIRE(run_task(scratch, build, "0") == 0);
   }
   CHECK(count(read_text(scratch / "calls.log"), "hudor-eval") == 15);
+  fs::remove_all(scratch);
+}
+
+namespace {
+
+// Stand-ins whose training writes four status lines to stderr, half a second apart (hudor-train
+// off a terminal), so that two run side by side for about two seconds.
+void status_stand_ins(const fs::path& build) {
+  stand_in(build, "hudor_make_demo", "hudor-make-demo", "");
+  stand_in(build, "hudor_replay", "hudor-replay", "");
+  stand_in(build, "hudor_train", "hudor-train", R"(while [ $# -gt 0 ]; do [ "$1" = --reward ] && r="$2"; shift; done
+for e in 1 2 3 4; do echo "hudor-train [paper_sliding/$r] episode $e/4  success 0 of the last $e" >&2; sleep 0.5; done
+echo "hudor-train: paper_sliding/$r: 4 episodes")");
+  stand_in(build, "hudor_eval", "hudor-eval", "");
+}
+
+}  // namespace
+
+TEST_CASE("pipeline.sh shows one whole status line per run side by side, and each run's output in its own file") {
+  const fs::path scratch = hudor::test::process_scratch_dir("hudor_test_pipeline_script_status"), build = scratch / "build";
+  status_stand_ins(build);
+  REQUIRE(run_task(scratch, build, "0") == 0);
+  const std::string out = read_text(scratch / "script.out");
+  INFO(out);
+  // Off a terminal: plain lines, each the script's own or one run's whole line; each run's last line once.
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    INFO(line);
+    CHECK((line.rfind("==", 0) == 0 || line.rfind("   (", 0) == 0 || line.rfind("hudor-train", 0) == 0));
+    CHECK(line.find('\x1b') == std::string::npos);
+    CHECK(count(line, "hudor-train") <= 1);
+  }
+  for (const char* reward : {"hudor", "point_ot", "image_ot"}) {
+    CHECK(count(out, std::string("hudor-train: paper_sliding/") + reward + ": 4 episodes") == 1);
+    const std::string own = read_text(scratch / "out" / "paper_sliding" / "runs" / (std::string(reward) + ".out"));
+    CHECK(count(own, std::string("[paper_sliding/") + reward + "] episode") == 4);
+  }
+
+  // On a terminal (script(1) gives the script one): the block redrawn in place, the same last lines.
+  const std::string script = (fs::path(HUDOR_SOURCE_DIR) / "scripts" / "pipeline.sh").string();
+  std::ofstream(scratch / "tty.sh") << "set -euo pipefail\nbuild='" << build.string() << "'\nsource '" << script
+                                    << "'\nhudor_run_task paper_sliding '" << (scratch / "tty").string() << "' 0 3 2 2\n";
+  const std::string command = "CALLS='" + (scratch / "calls.log").string() + "' script -qec \"bash '" + (scratch / "tty.sh").string() +
+                              "'\" /dev/null > '" + (scratch / "tty.out").string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  REQUIRE(WIFEXITED(status));
+  const std::string tty = read_text(scratch / "tty.out");
+  INFO(tty);
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(tty.find("\x1b[J") != std::string::npos);  // the block erased before it is drawn anew
+  CHECK((tty.find("\x1b[1A") != std::string::npos || tty.find("\x1b[2A") != std::string::npos));  // and the cursor moved up to it
+  for (const char* reward : {"hudor", "point_ot", "image_ot"})  // (also drawn in the block if it came before the run's exit)
+    CHECK(count(tty, std::string("hudor-train: paper_sliding/") + reward + ": 4 episodes") >= 1);
   fs::remove_all(scratch);
 }
 

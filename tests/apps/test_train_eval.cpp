@@ -102,6 +102,20 @@ TEST_CASE("a run stopped after 2 episodes and resumed to 4 repeats the straight 
       INFO("row " << row << ", column " << straight[0][column]);
       CHECK(continued[row][column] == straight[row][column]);
     }
+  // progress.log: every episode's full line (timings), the resumed run's after the first's. The
+  // terminal (stderr here is a file, and --quiet): the last episode's status line alone, its
+  // successes over the last 4 episodes (the first run's 2 read back from the log).
+  const std::string progress = read_text(split / "progress.log");
+  std::size_t at = 0;
+  for (const char* line : {"] episode 1/2  reward", "] episode 2/2  reward", "] episode 3/4  reward", "] episode 4/4  reward"}) {
+    INFO(line << " in progress.log: " << progress);
+    at = progress.find(line, at);
+    REQUIRE(at != std::string::npos);
+  }
+  CHECK(progress.find("s/episode (physics") != std::string::npos);
+  CHECK(resumed.err.find("] episode 4/4  success ") != std::string::npos);
+  CHECK(resumed.err.find(" of the last 4  reward") != std::string::npos);
+  CHECK(resumed.err.find("episode 3/4") == std::string::npos);
   // Resumed again to the 4 it holds: nothing to train, said so, and the log unchanged.
   const std::string log_before = read_text(split / "train_log.csv");
   const Run again = run(base + " --episodes 4 --resume", f.scratch);

@@ -193,11 +193,16 @@ class TrainingLog {
   /// Refuses (ExperimentError naming the file) a resumed log that holds fewer episodes than the checkpoint.
   TrainingLog(const std::filesystem::path& path, int episodes_done, bool resume = true)
       : log_(path, k_training_log_header, episodes_done, resume, {}) {
-    for (std::size_t r = 0; r < log_.kept().rows.size(); ++r) kept_rewards_.push_back(log_number(path, log_.kept(), r, 1, "reward"));
+    for (std::size_t r = 0; r < log_.kept().rows.size(); ++r) {
+      kept_rewards_.push_back(log_number(path, log_.kept(), r, 1, "reward"));
+      kept_successes_.push_back(log_number(path, log_.kept(), r, 3, "success") != 0);
+    }
   }
 
   /// The training rewards of the episodes kept from the log of a resumed run (9 digits).
   [[nodiscard]] const std::vector<double>& kept_rewards() const { return kept_rewards_; }
+  /// Their successes.
+  [[nodiscard]] const std::vector<bool>& kept_successes() const { return kept_successes_; }
 
   void append(const pipeline::EpisodeSummary& s, std::uint64_t start_seed) {
     std::ostringstream out;
@@ -212,6 +217,7 @@ class TrainingLog {
  private:
   EpisodeLog log_;
   std::vector<double> kept_rewards_;
+  std::vector<bool> kept_successes_;
 };
 
 inline constexpr const char* k_trajectory_log_header = "episode,frame,x_px,y_px,true_x_px,true_y_px";

@@ -19,6 +19,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@
 #include "hudor/core/cleanup.hpp"
 #include "hudor/core/files.hpp"
 #include "hudor/core/random.hpp"
+#include "hudor/core/status_line.hpp"
 #include "hudor/core/worker_thread.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/experiment/run_config.hpp"
@@ -45,7 +47,8 @@ struct TrainingRequest {
   int episodes = 60;          ///< train until the checkpoint holds this many
   bool resume = false;        ///< continue the run in out (its run.json must match)
   bool save_frames = false;   ///< the rendered frames of the logged episodes, under out/frames/
-  bool quiet = false;         ///< progress only for the last episode
+  bool quiet = false;         ///< the status line only for the last episode (progress.log has every episode)
+  bool terminal = false;      ///< the progress stream is a terminal: the status line is redrawn in place
 };
 
 /// The files every run folder holds.
@@ -57,6 +60,32 @@ struct RunFiles {
   static constexpr const char* log = "train_log.csv";
   static constexpr const char* trajectories = "trajectories.csv";
   static constexpr const char* validation = "validation.csv";
+  static constexpr const char* progress = "progress.log";  ///< every progress line of the run, each episode's in full
+};
+
+/// Where a training run's progress goes: every line to the run's progress.log (appended; a new run
+/// starts it anew); to the progress stream the messages (start, validations, refusals, the end)
+/// and one status line: redrawn in place on a terminal, every 10th episode's appended elsewhere,
+/// with quiet only the last episode's.
+class RunProgress {
+ public:
+  RunProgress(std::ostream& out, const std::filesystem::path& file, bool terminal, bool quiet) : file_(file), status_(out, terminal, 10), quiet_(quiet) {}
+
+  /// A line of its own (newline included), in the file and on the stream.
+  void message(const std::string& line) {
+    file_.append(line);
+    status_.message(line);
+  }
+  /// An episode: its full line (newline included) in the file, its status line (none) on the stream.
+  void episode(const std::string& full_line, const std::string& status, bool last) {
+    file_.append(full_line);
+    if (!quiet_ || last) status_.update(status, last);
+  }
+
+ private:
+  AppendFile file_;
+  StatusLine status_;
+  bool quiet_;
 };
 
 /// The identity of what a session learns from: the demonstration's, task file's and robot's hashes.
@@ -303,6 +332,13 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
   if (has_checkpoint) trainer.load_checkpoint(out / RunFiles::checkpoint);
   const int done = trainer.episodes_done();
   TrainingLog log(out / RunFiles::log, done, request.resume);
+  if (!request.resume) {
+    std::error_code ec;
+    std::filesystem::remove(out / RunFiles::progress, ec);  // a new run's progress.log starts empty
+  }
+  RunProgress report(progress, out / RunFiles::progress, request.terminal, request.quiet);
+  std::vector<bool> recent = log.kept_successes();  // the successes of the status line's last 25 episodes
+  constexpr std::size_t k_status_window = 25;
   const bool validated = config.validate_every > 0;
   std::optional<ValidationLog> validation_log;
   if (validated) validation_log.emplace(out / RunFiles::validation, done, request.resume, config.validate_episodes);
@@ -310,13 +346,17 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
   TrajectoryLog trajectories(out / RunFiles::trajectories, done, request.resume, session.human_centroids_px());
   const std::string name = config.task + "/" + method_name(config);
   const std::string unit = session.description().success_unit;
-  progress << "hudor-train [" << name << "]: " << session.steps() << " steps an episode, " << session.human_reference().tracks.num_points()
-           << " tracked points, ";
-  if (done < request.episodes)
-    progress << "episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), "
-             << (envs > 1 ? std::to_string(envs) + " environments in parallel, " : std::string()) << "-> " << out.string() << "\n";
-  else
-    progress << "the run in " << out.string() << " already holds " << done << " episodes (--episodes " << request.episodes << "): nothing to train\n";
+  {
+    std::ostringstream line;
+    line << "hudor-train [" << name << "]: " << session.steps() << " steps an episode, " << session.human_reference().tracks.num_points()
+         << " tracked points, ";
+    if (done < request.episodes)
+      line << "episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), "
+           << (envs > 1 ? std::to_string(envs) + " environments in parallel, " : std::string()) << "-> " << out.string() << "\n";
+    else
+      line << "the run in " << out.string() << " already holds " << done << " episodes (--episodes " << request.episodes << "): nothing to train\n";
+    report.message(line.str());
+  }
 
   // The parallel environments and their actors (none for N = 1).
   using Policy = typename pl::ResidualTrainer<Robot::num_tips>::Policy;
@@ -381,8 +421,8 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
       const Episode<Robot>& result = *p.episode;
       const std::string what = "episode " + std::to_string(episode);
       if (!result.rollout.refusals.empty())
-        progress << "hudor-train [" << name << "] " << what << ": the safety layer refused " << result.rollout.refusals.size()
-                 << " commands; the first: " << result.rollout.refusals.front() << "\n";
+        report.message("hudor-train [" + name + "] " + what + ": the safety layer refused " + std::to_string(result.rollout.refusals.size()) +
+                       " commands; the first: " + result.rollout.refusals.front() + "\n");
       const auto t0 = Clock::now();
       if (envs > 1) trainer.policy().adopt_episode(actors[static_cast<std::size_t>(episode - first)]);
       pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
@@ -415,9 +455,10 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
           trainer.save_checkpoint(out / RunFiles::best_checkpoint);
           write_best(out / RunFiles::best, kept.best_episode(), kept.selection());
         }
-        progress << "hudor-train [" << name << "] validation after episode " << episode << ": mean reward " << std::fixed << std::setprecision(3)
-                 << m.mean_reward << (best ? " (the best so far: kept)" : "") << ", " << m.successes << "/" << m.episodes << " succeeded"
-                 << std::defaultfloat << "\n";
+        std::ostringstream line;
+        line << "hudor-train [" << name << "] validation after episode " << episode << ": mean reward " << std::fixed << std::setprecision(3)
+             << m.mean_reward << (best ? " (the best so far: kept)" : "") << ", " << m.successes << "/" << m.episodes << " succeeded\n";
+        report.message(line.str());
       }
       // The safe point at the round's end: logs and checkpoint agree (a resume drops the log rows
       // of a round whose checkpoint was not written).
@@ -427,22 +468,29 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
       const double per_validation_episode = validation_episodes > 0 ? validation_s / validation_episodes : per_episode;
       const double remaining_s = per_episode * (request.episodes - episode) +
                                  per_validation_episode * config.validate_episodes * kept.validations_between(episode, request.episodes);
-      if (!request.quiet || episode == request.episodes)
-        progress << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
-                 << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "
-                 << std::setprecision(2) << s.episode_s << " s/episode (physics " << s.times.physics_s << ", render " << s.times.render_s
-                 << ", tracking " << s.times.tracking_s << ", reward " << s.reward_s << ", learning " << s.learning_s << ")  ETA "
-                 << pl::format_duration(remaining_s) << std::defaultfloat << "\n";
+      recent.push_back(s.success);
+      const std::size_t window = std::min(recent.size(), k_status_window);
+      const auto successes = std::count(recent.end() - static_cast<std::ptrdiff_t>(window), recent.end(), true);
+      const std::string eta = pl::format_duration(remaining_s);
+      std::ostringstream full, status;
+      full << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  reward " << std::fixed << std::setprecision(3)
+           << s.reward << "  " << (s.success ? "success" : "failure") << " (" << std::setprecision(2) << s.measure << " " << unit << ")  "
+           << std::setprecision(2) << s.episode_s << " s/episode (physics " << s.times.physics_s << ", render " << s.times.render_s
+           << ", tracking " << s.times.tracking_s << ", reward " << s.reward_s << ", learning " << s.learning_s << ")  ETA " << eta << "\n";
+      status << "hudor-train [" << name << "] episode " << episode << "/" << request.episodes << "  success " << successes << " of the last "
+             << window << "  reward " << std::fixed << std::setprecision(3) << s.reward << "  ETA " << eta;
+      report.episode(full.str(), status.str(), episode == request.episodes);
     }
     first = last + 1;
   }
   outcome.episodes_done = trainer.episodes_done();
   if (outcome.episodes_done > done) {
     const double wall_s = pl::seconds_since(start);
-    progress << "hudor-train [" << name << "]: " << outcome.episodes_done - done << " episodes in " << std::fixed << std::setprecision(1) << wall_s
-             << " s (" << std::setprecision(3) << (outcome.episodes_done - done) / wall_s << " episodes/s with " << envs
-             << (envs == 1 ? " environment" : " environments") << (validation_episodes > 0 ? ", validations included" : "") << ")"
-             << std::defaultfloat << "\n";
+    std::ostringstream line;
+    line << "hudor-train [" << name << "]: " << outcome.episodes_done - done << " episodes in " << std::fixed << std::setprecision(1) << wall_s
+         << " s (" << std::setprecision(3) << (outcome.episodes_done - done) / wall_s << " episodes/s with " << envs
+         << (envs == 1 ? " environment" : " environments") << (validation_episodes > 0 ? ", validations included" : "") << ")\n";
+    report.message(line.str());
   }
   outcome.stopped_by_signal = outcome.episodes_done < request.episodes ? stop_signal() : 0;
   if (outcome.stopped_by_signal == 0) {
