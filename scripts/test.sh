@@ -15,8 +15,9 @@ for arg in "$@"; do
     --sanitize)
       export HUDOR_BUILD_DIR="${HUDOR_BUILD_DIR:-$here/../build-sanitize}"
       cmake_args+=(-DHUDOR_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHUDOR_BUILD_BENCH=OFF)
-      # OSMesa's own small per-context leak is not ours (tests/lsan.supp says why).
-      export LSAN_OPTIONS="suppressions=$here/../tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}" ;;
+      # OSMesa's own small per-context leak is not ours (tests/lsan.supp says why). Its statistics
+      # are not printed: they would follow an app's last line, which the tests read.
+      export LSAN_OPTIONS="suppressions=$here/../tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}" ;;
     *) ctest_args+=("$arg") ;;
   esac
 done
