@@ -120,6 +120,7 @@ if ! hudor_wait "${pids[@]}"; then
   echo "results.sh: a grid or a training run failed (its .err / .out beside it under $out)" >&2
   exit 1
 fi
+hudor_status_clear
 
 # 3. The evaluations on the test starts, JOBS at a time.
 pids=()
