@@ -124,7 +124,23 @@ else()
   set(hudor_python_available FALSE)
 endif()
 
-message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} dnn=${hudor_dnn_available} mujoco=${hudor_mujoco_available} ros=${hudor_ros_available} python=${hudor_python_available}")
+# Training on MPI ranks (experiment/mpi_training.hpp, hudor-train --mpi): Debian's OpenMPI
+# (libopenmpi-dev, openmpi-bin), the standard way to spread actors over a cluster; only its C API
+# (MPI_CXX_SKIP_MPICXX: not the deprecated C++ bindings).
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI QUIET COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  add_library(hudor_mpi INTERFACE)
+  add_library(hudor::mpi ALIAS hudor_mpi)
+  set_target_properties(hudor_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(hudor_mpi INTERFACE hudor MPI::MPI_CXX)
+  list(APPEND hudor_export_targets hudor_mpi)
+  set(hudor_mpi_available TRUE)
+else()
+  set(hudor_mpi_available FALSE)
+endif()
+
+message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FOUND} vision=${OpenCV_FOUND} dnn=${hudor_dnn_available} mujoco=${hudor_mujoco_available} ros=${hudor_ros_available} python=${hudor_python_available} mpi=${hudor_mpi_available}")
 
 # Warning flags for the project's own executables (never pushed onto users).
 add_library(hudor_warnings INTERFACE)

@@ -17,7 +17,7 @@ The targets a header needs are found from what it and the hudor headers it inclu
 <fcl/...> hudor::collision, <opencv2/dnn...> hudor::dnn (which links vision), the other
 <opencv2/...> hudor::vision, <mujoco/...> and <GL/osmesa.h> hudor::mujoco (which links vision and
 collision), ROS 1 headers hudor::ros (which links vision), <pybind11/...> hudor::python (which links
-collision); the rest hudor::hudor. Every target a header needs must be one its row's `target`
+collision), <mpi.h> hudor::mpi; the rest hudor::hudor. Every target a header needs must be one its row's `target`
 column names (or one a named target links), and every component target (not hudor::hudor) the
 column names must be one that some header of the row needs: the table and the headers cannot
 drift apart.
@@ -39,10 +39,12 @@ EXTERNAL = [
     (re.compile(r"^(mujoco/|GL/osmesa)"), "mujoco"),
     (re.compile(r"^(ros/|sensor_msgs/|std_msgs/|geometry_msgs/)"), "ros"),
     (re.compile(r"^(pybind11/|Python\.h)"), "python"),
+    (re.compile(r"^mpi\.h$"), "mpi"),
 ]
 # Each component target links these others (CMakeLists.txt).
 IMPLIES = {"hudor": set(), "collision": {"hudor"}, "vision": {"hudor"}, "dnn": {"hudor", "vision"},
-           "mujoco": {"hudor", "vision", "collision"}, "ros": {"hudor", "vision"}, "python": {"hudor", "collision"}}
+           "mujoco": {"hudor", "vision", "collision"}, "ros": {"hudor", "vision"}, "python": {"hudor", "collision"},
+           "mpi": {"hudor"}}
 
 
 class Stage:

@@ -21,6 +21,7 @@ hudor_packages=(
   python3-dev pybind11-dev python3-pybind11 python3-pytest  # the hudor Python module and its tests
   python3-venv python3-pip python3-setuptools python3-wheel  # pip install --no-build-isolation . (offline)
   gnuplot-nox                        # PNG plots
+  libopenmpi-dev openmpi-bin         # hudor-train --mpi and its mpirun tests
 )
 
 hudor_install_deps() {

@@ -2,7 +2,7 @@
 //             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--actor-smoothness W]
 //             [--exploration-noise per_axis|shared]
 //             [--validate-every N] [--validate-episodes M]
-//             [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start]
+//             [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
 // Online residual RL in the task's MuJoCo scene from one (simulated) human demonstration: each
 // episode replays the retargeted fingertip trajectory plus the policy's residual, tracks the
@@ -25,6 +25,12 @@
 // process per axis (policy::ResidualPolicyConfig::shared_exploration); per_axis is the reference's.
 // --envs N plays N environments in parallel, one thread each, in rounds of N episodes from the same
 // policy, learnt from in episode order (experiment::train; run.json 'envs'); default 1.
+// --mpi: under `mpirun -np P` (P >= 3), rank 0 learns and ranks 1 .. P-1 are actors, one episode
+// each a round: the run of --envs P-1, on as many machines as mpirun spreads the ranks over
+// (experiment/mpi_training.hpp, docs/scaling.md). --mpi-timeout S (default 300): an actor silent
+// this long after its work is lost (the learner plays its episodes; start mpirun with
+// --enable-recovery so that a dead rank does not end the job); the learner waits three times as
+// long for the actors' hellos, and an actor that hears nothing from the learner that long stops.
 // Progress: one status line (episode, successes of the last 25, reward, ETA), redrawn in place when
 // stderr is a terminal, every 10th episode's appended otherwise, with --quiet only the last; each
 // episode's full line (timings included) and every message in --out's progress.log.
@@ -42,6 +48,9 @@
 #include "hudor/experiment/session_options.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/experiment/training.hpp"
+#ifdef HUDOR_WITH_MPI
+#include "hudor/experiment/mpi_training.hpp"
+#endif
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/robots/hand_traits.hpp"
 
@@ -52,14 +61,38 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
-    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
+    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
 
 int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv,
                            {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--exploration-noise", "--validate-every",
                             "--validate-episodes", "--seed", "--envs", "--grid",
-                            "--tasks", "--robot"},
-                           {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames"});
+                            "--tasks", "--robot", "--mpi-timeout"},
+                           {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames", "--mpi"});
+  const bool mpi_run = args.has("--mpi");
+  if (mpi_run && args.has("--envs")) throw hudor::ArgumentError("--envs and --mpi: the actors of an MPI run are its ranks (mpirun -np P: P - 1 actors); give one of them");
+  if (!mpi_run && args.has("--mpi-timeout")) throw hudor::ArgumentError("option --mpi-timeout: only with --mpi");
+#ifdef HUDOR_WITH_MPI
+  std::optional<ex::MpiProcess> mpi;
+  std::optional<ex::MpiRoundPlayer> player;  // rank 0's: made first, it tells the actors to stop however the learner ends
+  ex::MpiOptions mpi_options;
+  if (mpi_run) {
+    mpi_options.timeout_s = args.positive("--mpi-timeout", mpi_options.timeout_s);
+    mpi.emplace();
+    if (mpi->size() < 3)
+      throw hudor::ArgumentError("--mpi: " + std::to_string(mpi->size()) + " rank" + (mpi->size() == 1 ? "" : "s") +
+                                 ": needs at least 3 (the learner and two actors: mpirun -np P with P >= 3); with one actor, run without --mpi");
+    if (mpi->rank() == 0) player.emplace(*mpi, mpi_options);
+  }
+  // The status the process ends with, also if MPI_Finalize hangs after a rank died.
+  const auto finish = [&mpi](int status) {
+    if (mpi) mpi->set_exit_status(status);
+    return status;
+  };
+#else
+  if (mpi_run) throw hudor::ArgumentError("--mpi: this hudor-train was built without MPI (install libopenmpi-dev and openmpi-bin, configure again)");
+  const auto finish = [](int status) { return status; };
+#endif
   ex::TrainingRequest request;
   request.out = args.required("--out");
   request.config.reward = hudor::pipeline::parse_reward_kind(args.text("--reward", "hudor"));
@@ -77,6 +110,13 @@ int run(int argc, char** argv) {
   request.config.validate_every = args.integer("--validate-every", request.config.validate_every, 0, hudor::SizeBounds::episodes);
   request.config.validate_episodes = args.integer("--validate-episodes", request.config.validate_episodes, 1, hudor::SizeBounds::configs);
   request.config.envs = args.integer("--envs", 1, 1, hudor::SizeBounds::envs);
+#ifdef HUDOR_WITH_MPI
+  if (mpi) {
+    if (mpi->size() - 1 > hudor::SizeBounds::envs)
+      throw hudor::ArgumentError("--mpi: " + std::to_string(mpi->size() - 1) + " actors, more than " + std::to_string(hudor::SizeBounds::envs));
+    request.config.envs = mpi->size() - 1;
+  }
+#endif
   request.config.spatial_offset = !args.has("--no-offset");
   request.config.fixed_start = args.has("--fixed-start");
   request.episodes = args.integer("--episodes", 60, 1, hudor::SizeBounds::episodes);
@@ -84,6 +124,22 @@ int run(int argc, char** argv) {
   request.quiet = args.has("--quiet");
   request.terminal = hudor::is_terminal(STDERR_FILENO);
   request.save_frames = args.has("--save-frames");
+  // The settings a session decides: the task file's training defaults and the run's identity.
+  const auto settle = [&](const auto& session) {
+    ex::apply_task_training_defaults(request.config, session.description(), args.has("--updates-per-step"), args.has("--episode-end"));
+    ex::identify(request.config, session);
+  };
+#ifdef HUDOR_WITH_MPI
+  if (mpi && mpi->rank() > 0) {  // an actor: its own session, no run folder
+    const hudor::ScratchDirectory scratch("hudor-train-actor");
+    const ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
+    request.config.grid_size = options.grid_size;
+    auto session = ex::make_sim_session<Robot>(options);
+    settle(session);
+    static_cast<void>(ex::serve_actor(session, request.config, *mpi, mpi_options));
+    return finish(hudor::ExitStatus::ok);
+  }
+#endif
   hudor::check_creatable_folder<ex::ExperimentError>(request.out, "--out");  // before the session's work
 
   const hudor::ScratchDirectory scratch("hudor-train");
@@ -92,24 +148,30 @@ int run(int argc, char** argv) {
   const hudor::FolderLock lock(request.out, "--out");  // one writer per run folder, for the whole run
   request.config.grid_size = options.grid_size;
   auto session = ex::make_sim_session<Robot>(options);
-  ex::apply_task_training_defaults(request.config, session.description(), args.has("--updates-per-step"), args.has("--episode-end"));
-  ex::identify(request.config, session);
+  settle(session);
   // Environment i > 0 of --envs: a session of its own, its scene compiled in its own folder.
   const auto make_session = [&](int i) {
     ex::TaskSessionOptions own = options;
     own.scene_dir = scratch.path() / ("scene_" + std::to_string(i));
     return ex::make_sim_session<Robot>(own);
   };
+#ifdef HUDOR_WITH_MPI
+  const ex::TrainingOutcome outcome = player ? ex::train_mpi(session, request, std::cerr, *player) : ex::train(session, request, std::cerr, make_session);
+#else
   const ex::TrainingOutcome outcome = ex::train(session, request, std::cerr, make_session);
+#endif
   const std::string name = request.config.task + "/" + ex::method_name(request.config);
+#ifdef HUDOR_WITH_MPI
+  if (player && !request.quiet) std::cerr << player->traffic_line();
+#endif
   if (outcome.stopped_by_signal != 0) {
     std::cerr << "hudor-train: " << name << ": stopped by signal " << outcome.stopped_by_signal << " after episode " << outcome.episodes_done
               << "; checkpoint and logs are consistent, --resume continues\n";
-    return hudor::ExitStatus::stopped(outcome.stopped_by_signal);
+    return finish(hudor::ExitStatus::stopped(outcome.stopped_by_signal));
   }
   std::cout << "hudor-train: " << name << ": " << outcome.episodes_done << " episodes -> " << (request.out / ex::RunFiles::checkpoint).string()
             << ", " << (request.out / ex::RunFiles::log).string() << ", plots " << (request.out / "reward.png").string() << "\n";
-  return hudor::ExitStatus::ok;
+  return finish(hudor::ExitStatus::ok);
 }
 
 }  // namespace

@@ -67,6 +67,20 @@ function(hudor_add_app_tests)
     hudor_add_test(hudor_test_kill SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_kill.cpp LIBS nlohmann_json::nlohmann_json
       DEFINITIONS ${exes} PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 900)
     add_dependencies(hudor_test_kill hudor-train)
+    # hudor-train --mpi under mpirun on loopback (issue 27): 3 ranks are the run of --envs 2, an actor
+    # killed mid-run, a resumed learner, refusals. Without mpirun beside hudor::mpi the test fails, saying why.
+    if(TARGET hudor::mpi)
+      find_program(HUDOR_MPIRUN NAMES mpirun mpiexec)
+      if(HUDOR_MPIRUN)
+        hudor_add_test(hudor_test_mpi SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_mpi.cpp
+          DEFINITIONS ${exes} HUDOR_MPIRUN="${HUDOR_MPIRUN}" PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 900)
+        add_dependencies(hudor_test_mpi hudor-train)
+      else()
+        add_test(NAME hudor_test_mpi.mpirun_missing
+                 COMMAND ${CMAKE_COMMAND} "-DREASON=hudor::mpi is built but mpirun is missing: install openmpi-bin (scripts/deps.sh)"
+                         -P ${PROJECT_SOURCE_DIR}/tests/stages/fail.cmake)
+      endif()
+    endif()
     # hudor-bc-train and hudor-eval's BC methods on a tiny budget.
     if(TARGET hudor-bc-train)
       hudor_add_test(hudor_test_bc SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_bc.cpp LIBS nlohmann_json::nlohmann_json

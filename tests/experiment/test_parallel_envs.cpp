@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hudor/experiment/episode_message.hpp"
 #include "hudor/experiment/human_demo.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/experiment/training.hpp"
@@ -88,21 +89,6 @@ std::string bytes(const fs::path& file) {
   return s.str();
 }
 
-// train_log.csv without its timing columns (physics_s .. episode_s: 8-15).
-std::vector<std::string> untimed_rows(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::string> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::string cell, row;
-    for (int column = 0; std::getline(cells, cell, ','); ++column)
-      if (column < 8 || column > 15) row += cell + ",";
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 }  // namespace
 
 TEST_CASE("train with one environment is the loop of one episode after another that the learner plays, checkpoint for checkpoint") {
@@ -144,10 +130,10 @@ TEST_CASE("with two parallel environments a run is the same for its seed, also s
   const std::string checkpoint = bytes(a.out / ex::RunFiles::checkpoint);
   CHECK(checkpoint == bytes(b.out / ex::RunFiles::checkpoint));
   CHECK(checkpoint == bytes(c.out / ex::RunFiles::checkpoint));
-  const auto rows = untimed_rows(a.out / ex::RunFiles::log);
+  const auto rows = hudor::test::untimed_log_rows(a.out / ex::RunFiles::log);
   REQUIRE(rows.size() == 5);
-  CHECK(rows == untimed_rows(b.out / ex::RunFiles::log));
-  CHECK(rows == untimed_rows(c.out / ex::RunFiles::log));
+  CHECK(rows == hudor::test::untimed_log_rows(b.out / ex::RunFiles::log));
+  CHECK(rows == hudor::test::untimed_log_rows(c.out / ex::RunFiles::log));
   // One row an episode in episode order, each from its own train start; the learner took 4 episodes.
   for (int episode = 1; episode <= 4; ++episode) {
     const std::string& row = rows[static_cast<std::size_t>(episode)];
@@ -157,4 +143,127 @@ TEST_CASE("with two parallel environments a run is the same for its seed, also s
   CHECK(nlohmann::json::parse(bytes(a.out / ex::RunFiles::config)).at("envs") == 2);
   // The episodes of a round differ (their starts and their exploration are their own).
   CHECK(rows[1].substr(rows[1].find(',')) != rows[2].substr(rows[2].find(',')));
+}
+
+// What an MPI actor rank does with the learner's policy and its episode, without MPI
+// (experiment/mpi_training.hpp sends exactly these payloads): the acting state through
+// save_acting/load_acting, the episode through write_episode/read_episode, the actor's recorded
+// decisions through save_episode/load_episode.
+TEST_CASE("mpi messages: an actor given the learner's acting state plays the same episode, and the learner learns the same from its message, with or without pixels") {
+  Setup& s = setup();
+  const ex::TrainingRequest r = request(s.dir / "messages", 1, 2);
+  const ex::RunConfig& config = r.config;
+  const auto settings = ex::policy_config<Robot::num_tips>(s.session->description(), s.session->exploration_mask(), config, s.session->steps() - 1);
+  const auto make_trainer = [&] {
+    pl::ResidualTrainer<Robot::num_tips> t(settings, pl::EpisodeRewarder(config.reward, s.session->human_reference(), s.session->reward_settings()));
+    t.set_identity({config.task, config.demo_hash, config.robot_hash});
+    return t;
+  };
+  using Policy = pl::ResidualPolicyFor<Robot>;
+  // A learner that has learnt one episode (weights and statistics of its own), twice.
+  pl::ResidualTrainer<Robot::num_tips> direct = make_trainer(), by_message = make_trainer();
+  {
+    const auto first = ex::play_training_episode(*s.session, config, 1, &direct.policy());
+    static_cast<void>(direct.learn(first.episode->rollout, first.episode->result.success, first.episode->result.measure, "episode 1"));
+    const auto again = ex::play_training_episode(*s.session, config, 1, &by_message.policy());
+    static_cast<void>(by_message.learn(again.episode->rollout, again.episode->result.success, again.episode->result.measure, "episode 1"));
+  }
+  const std::int64_t step = direct.policy().global_step() + 22;
+  const std::uint64_t seed = ex::actor_stream_seed(config.seed, 3);
+
+  // The actor in this process (ThreadRoundPlayer's) and the actor of another process.
+  Policy local(Policy::actor_config(settings)), mirror(Policy::actor_config(settings)), remote(Policy::actor_config(settings));
+  local.act_as(direct.policy(), step, seed);
+  const auto played_here = ex::play_training_episode(*s.session, config, 3, &local);
+  hudor::policy::CheckpointWriter work;
+  by_message.policy().save_acting(work, "policy");
+  auto work_reader = hudor::policy::CheckpointReader::from_payload(work.payload(), "the work message");
+  mirror.load_acting(work_reader, "policy");
+  work_reader.finish();
+  remote.act_as(mirror, step, seed);
+  const auto played_there = ex::play_training_episode(*s.session, config, 3, &remote);
+  const ex::Episode<Robot>& a = *played_here.episode;
+  const ex::Episode<Robot>& b = *played_there.episode;
+  REQUIRE(a.rollout.frames.size() == b.rollout.frames.size());
+  CHECK(a.rollout.residual_m == b.rollout.residual_m);
+  CHECK(a.rollout.tracks.positions == b.rollout.tracks.positions);
+  CHECK(a.result.measure == b.result.measure);
+
+  // The played message, read back field for field.
+  hudor::policy::CheckpointWriter played;
+  ex::write_episode(played, "episode", b);
+  remote.save_episode(played, "actor");
+  auto reader = hudor::policy::CheckpointReader::from_payload(played.payload(), "the played message");
+  ex::Episode<Robot> c;
+  Policy adopted(Policy::actor_config(settings));
+  ex::read_episode(reader, "episode", c);
+  adopted.load_episode(reader, "actor");
+  reader.finish();
+  REQUIRE(c.rollout.frames.size() == b.rollout.frames.size());
+  for (std::size_t k = 0; k < c.rollout.frames.size(); ++k) {
+    REQUIRE(c.rollout.frames[k].size() == b.rollout.frames[k].size());
+    CHECK(cv::norm(c.rollout.frames[k], b.rollout.frames[k], cv::NORM_INF) == 0);
+  }
+  CHECK(c.rollout.tracks.positions == b.rollout.tracks.positions);
+  CHECK((c.rollout.tracks.visible == b.rollout.tracks.visible).all());
+  REQUIRE(c.rollout.observations.size() == b.rollout.observations.size());
+  for (std::size_t k = 0; k < c.rollout.observations.size(); ++k) CHECK(c.rollout.observations[k].vector() == b.rollout.observations[k].vector());
+  CHECK(c.rollout.residual_m == b.rollout.residual_m);
+  CHECK(c.rollout.commanded_tips_m == b.rollout.commanded_tips_m);
+  CHECK(c.rollout.measured_tips_m == b.rollout.measured_tips_m);
+  CHECK(c.rollout.ik_not_converged == b.rollout.ik_not_converged);
+  CHECK(c.rollout.worst_ik_residual_m == b.rollout.worst_ik_residual_m);
+  CHECK(c.rollout.min_clearance_m == b.rollout.min_clearance_m);
+  CHECK(c.rollout.refusals == b.rollout.refusals);
+  CHECK(c.rollout.times.physics_s == b.rollout.times.physics_s);
+  CHECK(c.result.success == b.result.success);
+  CHECK(c.result.measure == b.result.measure);
+  REQUIRE(c.result.stages.size() == b.result.stages.size());
+  REQUIRE(!c.result.stages.empty());
+  for (std::size_t k = 0; k < c.result.stages.size(); ++k) {
+    CHECK(c.result.stages[k].name == b.result.stages[k].name);
+    CHECK(c.result.stages[k].reached == b.result.stages[k].reached);
+  }
+  REQUIRE(c.trace.size() == b.trace.size());
+  REQUIRE(!c.trace.empty());
+  for (std::size_t k = 0; k < c.trace.size(); ++k) {
+    CHECK(c.trace[k].object_pose.matrix() == b.trace[k].object_pose.matrix());
+    CHECK(c.trace[k].joint_rad == b.trace[k].joint_rad);
+    CHECK(c.trace[k].hand_contacts == b.trace[k].hand_contacts);
+  }
+  CHECK(c.offset_m == b.offset_m);
+  CHECK(s.session->true_object_px(c) == s.session->true_object_px(b));
+
+  // Without pixels (what an actor sends unless Image-OT or --save-frames needs them) only the
+  // number of frames travels; the learner takes that copy as it takes the actor's own episode:
+  // the same checkpoint.
+  hudor::policy::CheckpointWriter lean;
+  ex::write_episode(lean, "episode", b, false);
+  remote.save_episode(lean, "actor");
+  CHECK(lean.payload().size() * 20 < played.payload().size());
+  auto lean_reader = hudor::policy::CheckpointReader::from_payload(lean.payload(), "the lean message");
+  ex::Episode<Robot> e;
+  ex::read_episode(lean_reader, "episode", e);
+  adopted.load_episode(lean_reader, "actor");
+  lean_reader.finish();
+  REQUIRE(e.rollout.frames.size() == b.rollout.frames.size());
+  for (const cv::Mat& f : e.rollout.frames) CHECK(f.empty());
+  CHECK(e.rollout.tracks.positions == b.rollout.tracks.positions);
+  direct.policy().adopt_episode(local);
+  static_cast<void>(direct.learn(a.rollout, a.result.success, a.result.measure, "episode 3"));
+  by_message.policy().adopt_episode(adopted);
+  static_cast<void>(by_message.learn(e.rollout, e.result.success, e.result.measure, "episode 3"));
+  direct.save_checkpoint(s.dir / "direct.bin");
+  by_message.save_checkpoint(s.dir / "by_message.bin");
+  CHECK(bytes(s.dir / "direct.bin") == bytes(s.dir / "by_message.bin"));
+
+  // A message cut short is refused, naming its source and the field.
+  auto cut = hudor::policy::CheckpointReader::from_payload(played.payload().substr(0, played.payload().size() / 2), "the played message of actor rank 1");
+  ex::Episode<Robot> d;
+  try {
+    ex::read_episode(cut, "episode", d);
+    FAIL("a cut message was read");
+  } catch (const hudor::policy::PolicyError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("the played message of actor rank 1") && Catch::Contains("field 'episode."));
+  }
 }

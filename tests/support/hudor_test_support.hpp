@@ -8,7 +8,9 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace hudor::test {
 
@@ -41,6 +43,21 @@ inline std::filesystem::path fresh_scratch_dir(const std::string& name) {
 inline std::string file_bytes(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A training run's train_log.csv without its timing columns (physics_s .. episode_s: 8-15), one
+// string a row: what two runs of the same seed must share.
+inline std::vector<std::string> untimed_log_rows(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::stringstream cells(line);
+    std::string cell, row;
+    for (int column = 0; std::getline(cells, cell, ','); ++column)
+      if (column < 8 || column > 15) row += cell + ",";
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 }  // namespace hudor::test

@@ -7,7 +7,8 @@
 // checkpoint as a run never interrupted. SIGINT or SIGTERM (handle_stop_signals with safe points)
 // stops the loop after the episode that is running, with everything consistent. With parallel
 // environments (RunConfig::envs, hudor-train --envs) the episodes are played in rounds, one thread
-// an environment, the checkpoint written after each round: see train().
+// an environment (or one MPI actor rank, mpi_training.hpp), the checkpoint written after each
+// round: see train_in_rounds().
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -296,26 +298,112 @@ class EnvironmentPool {
   std::vector<std::unique_ptr<Slot>> slots_;
 };
 
+/// An episode of a training round: its start, what the session played and the wall time it took.
+template <RobotModel Robot>
+struct PlayedEpisode {
+  Start start;
+  std::optional<Episode<Robot>> episode;
+  double play_s = 0;
+};
+
+/// Training episode `episode` (1-based) of the run of config, played in session by policy (exploring)
+/// from its train start (the demonstration's start with fixed_start): the same wherever it is played
+/// (this thread, an environment's thread, an MPI actor rank).
+template <class Session, class Policy>
+[[nodiscard]] PlayedEpisode<typename Session::Robot> play_training_episode(Session& session, const RunConfig& config, int episode, Policy* policy) {
+  PlayedEpisode<typename Session::Robot> p;
+  const auto t0 = std::chrono::steady_clock::now();
+  p.start = train_start(config.seed, episode);
+  const auto objects = config.fixed_start ? session.demo_objects() : session.sample_objects(p.start);
+  p.episode.emplace(session.run(objects, policy, pipeline::ResidualMode::explore, config.spatial_offset, "episode " + std::to_string(episode)));
+  p.play_s = pipeline::seconds_since(t0);
+  return p;
+}
+
+/// Whether training episode `episode` of a run of `episodes` is logged in full (trajectories.csv,
+/// and its frames with --save-frames): the first, every 10th and the last.
+[[nodiscard]] constexpr bool logged_in_full(int episode, int episodes) { return episode == 1 || episode % 10 == 0 || episode == episodes; }
+
+/// What the actor of a round's episode plays as (ResidualPolicy::act_as): the episode, the learner's
+/// global step it acts at and its exploration streams' seed (actor_stream_seed), and whether the
+/// learner needs the episode's pixels (Image-OT's reward, or its frames saved); without them an
+/// actor in another process sends only their number (mpi_training.hpp).
+struct ActorAssignment {
+  int episode = 0;
+  std::int64_t step = 0;
+  std::uint64_t stream_seed = 0;
+  bool pixels = true;
+};
+
+/// The players of parallel rounds for train_in_rounds(): an object with
+///   std::string parallelism() const         the start line's account ("2 environments in parallel")
+///   void prepare(Session& session, const RunConfig& config, RunProgress& report)
+///                                           before the first round (the sessions made, the actors met)
+///   void play(Session& session, const RunConfig& config, const std::vector<ActorAssignment>& round,
+///             std::vector<PlayedEpisode<Robot>>& played, std::vector<Policy>& actors,
+///             const Policy& learner, RunProgress& report)
+///                                           plays round[i] as actors[i] (act_as(learner) already
+///                                           done), filling played[i] and leaving actors[i] holding
+///                                           its episode; report takes what the run should say
+/// This one plays environment 0 in the caller's session and environment i in make_session(i) on
+/// its own thread (EnvironmentPool).
+template <class Session, class MakeSession>
+class ThreadRoundPlayer {
+ public:
+  ThreadRoundPlayer(int envs, MakeSession& make_session) : envs_(envs), make_session_(make_session) {}
+  [[nodiscard]] std::string parallelism() const { return std::to_string(envs_) + " environments in parallel"; }
+  void prepare(Session& session, const RunConfig&, RunProgress&) {
+    pool_.emplace(envs_, make_session_);
+    static_cast<void>(session.safety().camera_frame());  // environment 0's renderer, before the others render
+  }
+  template <class Policy, class Played>
+  void play(Session& session, const RunConfig& config, const std::vector<ActorAssignment>& round, std::vector<Played>& played,
+            std::vector<Policy>& actors, const Policy&, RunProgress&) {
+    std::vector<std::future<void>> running;
+    for (int i = 1; i < static_cast<int>(round.size()); ++i)
+      running.push_back(pool_->submit(i, [&, i](Session& s) {
+        played[static_cast<std::size_t>(i)] = play_training_episode(s, config, round[static_cast<std::size_t>(i)].episode, &actors[static_cast<std::size_t>(i)]);
+      }));
+    std::exception_ptr failure;  // the first episode's that failed, once every episode has ended
+    try {
+      played[0] = play_training_episode(session, config, round[0].episode, &actors[0]);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    for (auto& r : running) {
+      try {
+        r.get();
+      } catch (...) {
+        if (!failure) failure = std::current_exception();
+      }
+    }
+    if (failure) std::rethrow_exception(failure);
+  }
+
+ private:
+  int envs_;
+  MakeSession& make_session_;
+  std::optional<EnvironmentPool<Session>> pool_;
+};
+
 /// Trains in session until the checkpoint holds request.episodes episodes (or a stop signal),
 /// writing the run folder; progress lines go to progress. Plots are drawn when the run is complete.
 ///
-/// With config.envs = N > 1 the episodes are played in rounds of N in parallel, environment 0 in
-/// session (this thread) and environment i in make_session(i) (a callable int -> TaskSession of
-/// the same task, each with its own scene folder) on its own thread. Round r plays episodes
+/// With config.envs = N > 1 the episodes are played in rounds of N by `player` (ThreadRoundPlayer:
+/// N environments on N threads; mpi_training.hpp: N actor ranks). Round r plays episodes
 /// rN + 1 .. rN + N, each from its own train_start, all from the policy at the round's start: the
 /// actor of episode rN + 1 + i acts as the learner would at its global step after i more episodes
 /// (ResidualPolicy::act_as) with the episode's own exploration streams (actor_stream_seed). After
 /// the round the learner takes the episodes in order (one log row and progress line each, the
 /// learner's updates of each), and the checkpoint is written: a run is the same for a seed and N,
-/// and one stopped at a round's end and resumed repeats the run never stopped (a kill too: the
-/// checkpoint is always a round's end). A last round cut short by request.episodes (not a multiple
-/// of N) is played as it is: extending that run later differs from a run asked for more episodes
-/// at once. N = 1 is the learner itself playing one episode after another. The stop signal is
-/// honoured between rounds.
-template <class Env, class Judge, class MakeSession>
-TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& request, std::ostream& progress, MakeSession&& make_session) {
+/// whoever plays the episodes, and one stopped at a round's end and resumed repeats the run never
+/// stopped (a kill too: the checkpoint is always a round's end). A last round cut short by
+/// request.episodes (not a multiple of N) is played as it is: extending that run later differs from
+/// a run asked for more episodes at once. N = 1 is the learner itself playing one episode after
+/// another (player unused). The stop signal is honoured between rounds.
+template <class Env, class Judge, class Player>
+TrainingOutcome train_in_rounds(TaskSession<Env, Judge>& session, const TrainingRequest& request, std::ostream& progress, Player& player) {
   using Robot = typename Env::Robot;
-  using Session = TaskSession<Env, Judge>;
   using Clock = std::chrono::steady_clock;
   namespace fs = std::filesystem;
   namespace pl = pipeline;
@@ -352,19 +440,17 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
          << " tracked points, ";
     if (done < request.episodes)
       line << "episodes " << done + 1 << ".." << request.episodes << " (" << config.explore_episodes << " exploring), "
-           << (envs > 1 ? std::to_string(envs) + " environments in parallel, " : std::string()) << "-> " << out.string() << "\n";
+           << (envs > 1 ? player.parallelism() + ", " : std::string()) << "-> " << out.string() << "\n";
     else
       line << "the run in " << out.string() << " already holds " << done << " episodes (--episodes " << request.episodes << "): nothing to train\n";
     report.message(line.str());
   }
 
-  // The parallel environments and their actors (none for N = 1).
+  // The parallel rounds' actors (none for N = 1).
   using Policy = typename pl::ResidualTrainer<Robot::num_tips>::Policy;
-  std::optional<EnvironmentPool<Session>> pool;
   std::vector<Policy> actors;
   if (envs > 1 && done < request.episodes) {
-    pool.emplace(envs, make_session);
-    static_cast<void>(session.safety().camera_frame());  // environment 0's renderer, before the others render
+    player.prepare(session, config, report);
     actors.assign(static_cast<std::size_t>(envs), Policy(Policy::actor_config(trainer.policy().config())));
   }
   const std::int64_t decisions_per_episode = policy::decisions_in(session.steps() - 1, trainer.policy().config().action_repeat);
@@ -373,51 +459,27 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
   const auto start = Clock::now();
   double validation_s = 0;      // wall time in validation episodes since the start
   int validation_episodes = 0;  // and their number
-  struct Played {
-    Start start;
-    std::optional<Episode<Robot>> episode;
-    double play_s = 0;
-  };
   for (int first = done + 1; first <= request.episodes && !stop_requested();) {
     // The round: up to the next multiple of N (rounds are counted from episode 1, so a run resumed
     // at a round's end plays the rounds of the run never stopped).
     const int last = std::min(request.episodes, (first - 1) / envs * envs + envs);
-    std::vector<Played> round(static_cast<std::size_t>(last - first + 1));
-    const auto play = [&](Session& s, int i, pl::ResidualPolicyFor<Robot>* policy) {
-      Played& p = round[static_cast<std::size_t>(i)];
-      const auto t0 = Clock::now();
-      const int episode = first + i;
-      p.start = train_start(config.seed, episode);
-      const auto objects = config.fixed_start ? s.demo_objects() : s.sample_objects(p.start);
-      p.episode.emplace(s.run(objects, policy, pl::ResidualMode::explore, config.spatial_offset, "episode " + std::to_string(episode)));
-      p.play_s = pl::seconds_since(t0);
-    };
+    std::vector<PlayedEpisode<Robot>> round(static_cast<std::size_t>(last - first + 1));
     if (envs == 1) {
-      play(session, 0, &trainer.policy());
+      round[0] = play_training_episode(session, config, first, &trainer.policy());
     } else {
-      for (std::size_t i = 0; i < round.size(); ++i)
-        actors[i].act_as(trainer.policy(), trainer.policy().global_step() + static_cast<std::int64_t>(i) * decisions_per_episode,
-                         actor_stream_seed(config.seed, first + static_cast<int>(i)));
-      std::vector<std::future<void>> running;
-      for (int i = 1; i < static_cast<int>(round.size()); ++i)
-        running.push_back(pool->submit(i, [&play, &actors, i](Session& s) { play(s, i, &actors[static_cast<std::size_t>(i)]); }));
-      std::exception_ptr failure;  // the first episode's that failed, once every episode has ended
-      try {
-        play(session, 0, &actors[0]);
-      } catch (...) {
-        failure = std::current_exception();
+      std::vector<ActorAssignment> assignments;
+      for (std::size_t i = 0; i < round.size(); ++i) {
+        const int episode = first + static_cast<int>(i);
+        const ActorAssignment a{episode, trainer.policy().global_step() + static_cast<std::int64_t>(i) * decisions_per_episode,
+                                actor_stream_seed(config.seed, episode),
+                                config.reward == pl::RewardKind::image_ot || (request.save_frames && logged_in_full(episode, request.episodes))};
+        actors[i].act_as(trainer.policy(), a.step, a.stream_seed);
+        assignments.push_back(a);
       }
-      for (auto& r : running) {
-        try {
-          r.get();
-        } catch (...) {
-          if (!failure) failure = std::current_exception();
-        }
-      }
-      if (failure) std::rethrow_exception(failure);
+      player.play(session, config, assignments, round, actors, trainer.policy(), report);
     }
     for (int episode = first; episode <= last; ++episode) {
-      Played& p = round[static_cast<std::size_t>(episode - first)];
+      PlayedEpisode<Robot>& p = round[static_cast<std::size_t>(episode - first)];
       const Episode<Robot>& result = *p.episode;
       const std::string what = "episode " + std::to_string(episode);
       if (!result.rollout.refusals.empty())
@@ -428,7 +490,7 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
       pl::EpisodeSummary s = trainer.learn(result.rollout, result.result.success, result.result.measure, what);
       s.episode_s = p.play_s + pl::seconds_since(t0);
       log.append(s, config.fixed_start ? 0 : p.start.seed);
-      const bool selected = episode == 1 || episode % 10 == 0 || episode == request.episodes;
+      const bool selected = logged_in_full(episode, request.episodes);
       if (selected) trajectories.add(episode, centroids_px(result.rollout.tracks), session.true_object_px(result));
       if (selected && request.save_frames) {
         const fs::path dir = out / "frames" / ("episode_" + std::to_string(episode));
@@ -488,8 +550,8 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
     const double wall_s = pl::seconds_since(start);
     std::ostringstream line;
     line << "hudor-train [" << name << "]: " << outcome.episodes_done - done << " episodes in " << std::fixed << std::setprecision(1) << wall_s
-         << " s (" << std::setprecision(3) << (outcome.episodes_done - done) / wall_s << " episodes/s with " << envs
-         << (envs == 1 ? " environment" : " environments") << (validation_episodes > 0 ? ", validations included" : "") << ")\n";
+         << " s (" << std::setprecision(3) << (outcome.episodes_done - done) / wall_s << " episodes/s with "
+         << (envs == 1 ? std::string("1 environment") : player.parallelism()) << (validation_episodes > 0 ? ", validations included" : "") << ")\n";
     report.message(line.str());
   }
   outcome.stopped_by_signal = outcome.episodes_done < request.episodes ? stop_signal() : 0;
@@ -501,6 +563,15 @@ TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& r
     write_training_plots(out, name, unit, human_measure);
   }
   return outcome;
+}
+
+/// train_in_rounds() with config.envs environments: environment 0 in session (this thread) and
+/// environment i in make_session(i) (a callable int -> TaskSession of the same task, each with its
+/// own scene folder) on its own thread.
+template <class Env, class Judge, class MakeSession>
+TrainingOutcome train(TaskSession<Env, Judge>& session, const TrainingRequest& request, std::ostream& progress, MakeSession&& make_session) {
+  ThreadRoundPlayer<TaskSession<Env, Judge>, std::remove_reference_t<MakeSession>> player(request.config.envs, make_session);
+  return train_in_rounds(session, request, progress, player);
 }
 
 /// train() with one environment: config.envs must be 1.

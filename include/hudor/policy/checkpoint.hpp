@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -137,6 +138,15 @@ class CheckpointReader {
                                   "): the file is corrupt");
   }
 
+  /// Reads fields from a payload in memory (CheckpointWriter::payload(): a message between
+  /// processes, experiment/mpi_training.hpp); `source` names it in errors as a file's path would.
+  [[nodiscard]] static CheckpointReader from_payload(std::string payload, std::string source) {
+    CheckpointReader r;
+    r.path_ = std::move(source);
+    r.payload_ = std::move(payload);
+    return r;
+  }
+
   [[nodiscard]] const std::string& path() const { return path_; }
 
   /// An error naming this file and a field.
@@ -210,6 +220,7 @@ class CheckpointReader {
   }
 
  private:
+  CheckpointReader() = default;
   std::string_view next(std::string_view name) {
     std::uint16_t len = 0;
     need(name, sizeof(len));

@@ -364,6 +364,19 @@ class DrqV2 {
     replay_.save(w, name + ".replay");
   }
 
+  /// What act_as() copies, for an actor in another process (experiment/mpi_training.hpp): the
+  /// actor's weights and the observation statistics, under `name`.
+  void save_acting(CheckpointWriter& w, const std::string& name) const {
+    w.matrix(name + ".actor.params", actor_.params());
+    stats_.save(w, name + ".obs_stats");
+  }
+  /// Reads what save_acting() wrote into this learner's actor weights and statistics (a learner of
+  /// the same shape: the field's size is checked).
+  void load_acting(CheckpointReader& r, const std::string& name) {
+    r.matrix(name + ".actor.params", actor_.params(), actor_.num_params(), 1);
+    stats_.load(r, name + ".obs_stats");
+  }
+
   /// Reads what save() wrote into this learner. On a throw the learner may be partly loaded:
   /// load_checkpoint() loads into a copy and only commits on success.
   void load(CheckpointReader& r, const std::string& name) {

@@ -267,24 +267,31 @@ class ResidualPolicy {
     return c;
   }
 
-  void save(CheckpointWriter& w, const std::string& name) const {
-    learner_.save(w, name + ".learner");
+  /// What act_as() copies from a learner, for an actor in another process
+  /// (experiment/mpi_training.hpp): the learner's actor weights and observation statistics.
+  void save_acting(CheckpointWriter& w, const std::string& name) const { learner_.save_acting(w, name + ".learner"); }
+  /// Reads what save_acting() wrote into this policy (then the learner act_as() copies from, in the
+  /// actor's process); throws PolicyError in the middle of an episode or for another shape.
+  void load_acting(CheckpointReader& r, const std::string& name) {
+    if (episode_step_ != 0) throw PolicyError("ResidualPolicy::load_acting: the policy is in the middle of an episode");
+    learner_.load_acting(r, name + ".learner");
+  }
+
+  /// The episode recorded so far (what adopt_episode() takes from an actor): its steps, its
+  /// non-finite residuals, its decisions' observations and actions.
+  void save_episode(CheckpointWriter& w, const std::string& name) const {
     w.value(name + ".episode_step", static_cast<std::int64_t>(episode_step_));
     w.value(name + ".nonfinite", nonfinite_);
     w.matrix(name + ".episode_obs", episode_obs_.leftCols(episode_decisions()));
     w.matrix(name + ".episode_action", episode_action_.leftCols(episode_decisions()));
-    ou_.save(w, name + ".ou");
-    w.rng(name + ".explore_rng", explore_rng_);
   }
-  void load(CheckpointReader& r, const std::string& name) {
-    learner_.load(r, name + ".learner");
+  /// Reads what save_episode() wrote as this policy's episode (an actor's, on the learner's side,
+  /// for adopt_episode()); throws PolicyError naming the field for steps outside
+  /// [0, max_episode_steps] or matrices of another shape.
+  void load_episode(CheckpointReader& r, const std::string& name) {
     const auto steps = r.value<std::int64_t>(name + ".episode_step");
     if (steps < 0 || steps > config_.max_episode_steps)
       throw r.error(name + ".episode_step", "is " + std::to_string(steps) + ", outside [0, max_episode_steps]");
-    // The held residual is not stored: a checkpoint taken between two decisions could not resume.
-    if (steps % config_.action_repeat != 0)
-      throw r.error(name + ".episode_step", "is " + std::to_string(steps) + ", between two decisions of action_repeat " +
-                                                std::to_string(config_.action_repeat));
     nonfinite_ = r.value<std::int64_t>(name + ".nonfinite");
     const Eigen::Index count = decisions(steps);
     nn::Matrix<Scalar> m;
@@ -293,6 +300,21 @@ class ResidualPolicy {
     r.matrix(name + ".episode_action", m, action_dim(config_), count);
     episode_action_.leftCols(count) = m;
     episode_step_ = steps;
+  }
+
+  void save(CheckpointWriter& w, const std::string& name) const {
+    learner_.save(w, name + ".learner");
+    save_episode(w, name);
+    ou_.save(w, name + ".ou");
+    w.rng(name + ".explore_rng", explore_rng_);
+  }
+  void load(CheckpointReader& r, const std::string& name) {
+    learner_.load(r, name + ".learner");
+    load_episode(r, name);
+    // The held residual is not stored: a checkpoint taken between two decisions could not resume.
+    if (episode_step_ % config_.action_repeat != 0)
+      throw r.error(name + ".episode_step", "is " + std::to_string(episode_step_) + ", between two decisions of action_repeat " +
+                                                std::to_string(config_.action_repeat));
     ou_.load(r, name + ".ou");
     r.rng(name + ".explore_rng", explore_rng_);
   }
