@@ -1,11 +1,19 @@
 // Reward of one episode (T = 120 frames, N = 2,500 points) and Sinkhorn 100 x 100 with the cosine
-// cost on the inputs of sinkhorn_pot.py, which times POT on the same problem.
+// cost on the inputs of sinkhorn_pot.py, which times POT on the same problem; the machine's memory
+// bandwidth (STREAM's copy and a read-only sum) at the raw tracks' size, which bounds the episode
+// reward from raw tracks.
 //   hudor-bench-reward [--benchmark_format=json]
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <random>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "hudor/reward/object_rewards.hpp"
 #include "hudor/reward/ot_rewards.hpp"
@@ -129,8 +137,39 @@ void BM_ImageOtReward100(benchmark::State& state) {
   }
 }
 
+// The bytes of the raw tracks the episode reward reads: T x N points of two floats (2.4 MB).
+constexpr std::int64_t k_track_bytes = static_cast<std::int64_t>(2) * k_frames * k_points * sizeof(float);
+
+// STREAM's copy kernel, b[i] = a[i] over `bytes` of floats: bytes_per_second counts the bytes
+// read and written (STREAM's convention), at the tracks' size (in cache) and at 256 MiB (beyond it).
+void BM_StreamCopy(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0)) / sizeof(float);
+  std::vector<float> a(n, 1.0f), b(n, 0.0f);
+  for (auto _ : state) {
+    std::copy(a.begin(), a.end(), b.begin());
+    benchmark::DoNotOptimize(b.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(2 * n * sizeof(float)));
+}
+
+// A read-only pass (the sum of `bytes` of floats), the access pattern of the episode reward, which
+// reads its tracks once: bytes_per_second counts the bytes read.
+void BM_StreamRead(benchmark::State& state) {
+  const auto n = static_cast<Eigen::Index>(static_cast<std::size_t>(state.range(0)) / sizeof(float));
+  const Eigen::ArrayXf a = Eigen::ArrayXf::Constant(n, 1.0f);
+  for (auto _ : state) {
+    float sum = a.sum();
+    benchmark::DoNotOptimize(sum);
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(n) * static_cast<std::int64_t>(sizeof(float)));
+}
+
 }  // namespace
 
+BENCHMARK(BM_StreamCopy)->ArgName("bytes")->Arg(k_track_bytes)->Arg(std::int64_t{256} << 20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StreamRead)->ArgName("bytes")->Arg(k_track_bytes)->Arg(std::int64_t{256} << 20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ObjectMotion<float>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ObjectMotion<double>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EpisodeReward<float>)->ArgName("hand")->Arg(k_random)->Arg(k_hand)->Unit(benchmark::kMicrosecond);
