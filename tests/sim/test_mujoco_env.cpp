@@ -1,7 +1,11 @@
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <random>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -289,4 +293,53 @@ TEST_CASE("a state rendered before gives its image and depth again, after render
   CHECK(env.camera_depth_m() == depth_a);
   env.render_now(now);  // a fresh render of the same state: the image served
   CHECK(now.data == image_a);
+}
+
+// hudor-train --envs N makes and renders N scenes on N threads. MuJoCo's XML compiler mixed two
+// scenes compiled at once (scene.hpp) and OSMesa crashed in about 1 of 30 training runs with two
+// threads rendering (offscreen_renderer.hpp); both now take a lock. Here two environments are made
+// at once and render at once, and each thread's frames are the ones a lone environment renders.
+// (Without the compiler's lock this failed 4 of 27 times; the render crash needs a longer run than
+// this test's: without the render lock it passed 30 of 30.)
+TEST_CASE("environments rendering on two threads at once each render the frames of an environment alone", "[sim][render]") {
+  constexpr int k_renders = 40;
+  std::vector<Q> states;
+  std::vector<std::vector<std::uint8_t>> alone;
+  {
+    SimEnv env(hudor::test::sim_options("threads_alone"), hudor::test::red_cube_scene());
+    const Q q = hudor::test::hand_over_table(env.robot_base_pose());
+    for (int k = 0; k < 3; ++k) {
+      Q s = q;
+      s(0) += 0.2 * k;  // the arm swung about its base
+      states.push_back(s);
+      env.reset({s, {}});
+      hudor::env::RgbImage image;
+      env.render_now(image);
+      alone.push_back(image.data);
+    }
+  }
+  REQUIRE(alone[0] != alone[1]);
+  std::array<int, 2> same{0, 0};
+  std::array<std::string, 2> failure;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t)
+    threads.emplace_back([&, t] {
+      try {
+        SimEnv env(hudor::test::sim_options("threads_" + std::to_string(t)), hudor::test::red_cube_scene());  // made on its thread
+        hudor::env::RgbImage image;
+        for (int k = 0; k < k_renders; ++k) {
+          const std::size_t s = static_cast<std::size_t>(k + t) % states.size();
+          env.reset({states[s], {}});
+          env.render_now(image);
+          if (image.data == alone[s]) ++same[static_cast<std::size_t>(t)];
+        }
+      } catch (const std::exception& e) {
+        failure[static_cast<std::size_t>(t)] = e.what();
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  CHECK(failure[0] == "");
+  CHECK(failure[1] == "");
+  CHECK(same[0] == k_renders);
+  CHECK(same[1] == k_renders);
 }

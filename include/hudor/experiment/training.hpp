@@ -251,8 +251,8 @@ struct TrainingOutcome {
 /// The sessions of a training run's environments 1 .. envs - 1 (environment 0 is the caller's):
 /// each made by make_session(i) on its own worker thread, where it plays and is destroyed (its
 /// renderer's OSMesa context never changes threads). They are made one after another, and their
-/// renderers made at once (the scene compiler and MuJoCo's GL loader are not known to be
-/// thread-safe).
+/// renderers made at once. MuJoCo's XML compiler and OSMesa are not thread-safe: the scene's
+/// compilation and every GL call take a process-wide lock (sim/scene.hpp, sim/offscreen_renderer.hpp).
 template <class Session>
 class EnvironmentPool {
  public:

@@ -3,6 +3,12 @@
 // owns the GL state, MuJoCo renders into its offscreen framebuffer, and the rows are flipped into a
 // top-to-bottom RGB image. Shadows, reflections and the skybox are off (speed, and no stray colours
 // under the colour mask). A renderer must be used on the thread that created it. Link OSMesa.
+//
+// Renderers on different threads (hudor-train --envs N) take turns: Debian 12's OSMesa (Mesa 22,
+// llvmpipe) shares one screen among its contexts, and two threads rendering at once crashed it
+// inside mjr_render (a segmentation fault in about 1 of 30 runs of `hudor-train --envs 2` beside
+// another busy process; both threads were in llvmpipe). Every GL call of this file holds
+// render_mutex(); MuJoCo's scene update and the rows' flip run outside it.
 
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
@@ -10,6 +16,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -17,6 +24,13 @@
 #include "hudor/sim/error.hpp"
 
 namespace hudor::sim {
+
+/// The lock every OffscreenRenderer holds while it calls GL: one OSMesa context at work at a time in
+/// a process (see above).
+inline std::mutex& render_mutex() {
+  static std::mutex m;
+  return m;
+}
 
 class OffscreenRenderer {
  public:
@@ -28,6 +42,7 @@ class OffscreenRenderer {
       throw SimError("OffscreenRenderer: the model's offscreen buffer is " + std::to_string(model->vis.global.offwidth) + "x" +
                      std::to_string(model->vis.global.offheight) + ", smaller than " + std::to_string(width) + "x" +
                      std::to_string(height) + " (set <visual><global offwidth offheight>)");
+    const std::lock_guard lock(render_mutex());
     gl_context_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
     if (gl_context_ == nullptr) throw SimError("OffscreenRenderer: OSMesaCreateContextExt failed");
     const int buffer_w = model->vis.global.offwidth;
@@ -44,7 +59,7 @@ class OffscreenRenderer {
       mjr_setBuffer(mjFB_OFFSCREEN, &context_);
       if (context_.currentBuffer != mjFB_OFFSCREEN) throw SimError("OffscreenRenderer: no offscreen framebuffer");
     } catch (...) {
-      release();
+      release_locked();
       throw;
     }
     scene_.flags[mjRND_SHADOW] = 0;
@@ -60,14 +75,17 @@ class OffscreenRenderer {
   /// and, if depth_m is given, its depth: width x height values, rows top to bottom, the distance
   /// along the optical axis (m), 0 where nothing was drawn.
   void render(mjData* data, int camera_id, env::RgbImage& image, std::vector<float>* depth_m = nullptr) {
-    make_current(model_->vis.global.offwidth, model_->vis.global.offheight);
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = camera_id;
     mjv_updateScene(model_, data, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
     const mjrRect viewport{0, 0, width_, height_};
-    mjr_render(viewport, &scene_, &context_);
     if (depth_m != nullptr) depth_flipped_.resize(static_cast<std::size_t>(width_) * height_);
-    mjr_readPixels(rgb_flipped_.data(), depth_m != nullptr ? depth_flipped_.data() : nullptr, viewport, &context_);
+    {
+      const std::lock_guard lock(render_mutex());
+      make_current(model_->vis.global.offwidth, model_->vis.global.offheight);
+      mjr_render(viewport, &scene_, &context_);
+      mjr_readPixels(rgb_flipped_.data(), depth_m != nullptr ? depth_flipped_.data() : nullptr, viewport, &context_);
+    }
     if (image.width != width_ || image.height != height_) image = env::RgbImage(width_, height_);
     const std::size_t row = static_cast<std::size_t>(width_) * 3;
     for (int y = 0; y < height_; ++y)  // OpenGL's rows run bottom to top
@@ -95,6 +113,10 @@ class OffscreenRenderer {
   // since), then the context is unbound before it is destroyed: OSMesa keeps the framebuffer of
   // a context destroyed while current (LeakSanitizer saw it).
   void release() noexcept {
+    const std::lock_guard lock(render_mutex());
+    release_locked();
+  }
+  void release_locked() noexcept {
     const bool current = OSMesaMakeCurrent(gl_context_, gl_buffer_.data(), GL_UNSIGNED_BYTE, model_->vis.global.offwidth,
                                            model_->vis.global.offheight);
     if (current) mjr_freeContext(&context_);

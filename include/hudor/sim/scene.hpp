@@ -17,6 +17,7 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -137,12 +138,26 @@ struct DataDeleter {
   void operator()(mjData* d) const { mj_deleteData(d); }
 };
 
-/// The compiled model of file (a scene generated from source, the file a user named).
-inline std::unique_ptr<mjModel, ModelDeleter> load_model(const std::filesystem::path& file, const std::filesystem::path& source) {
+/// MuJoCo 2.2's XML compiler keeps the last model it loaded in a global, which mj_saveLastXML
+/// writes: two threads compiling at once mix their models (measured: two environments made on two
+/// threads, one scene failed with "repeated name in body array" as the other's cube had reached its
+/// robot.xml). A load, and a load with its save, hold this lock.
+inline std::mutex& compiler_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+/// The compiled model of file (a scene generated from source, the file a user named). The caller
+/// holds compiler_mutex().
+inline std::unique_ptr<mjModel, ModelDeleter> load_model_locked(const std::filesystem::path& file, const std::filesystem::path& source) {
   char error[1024] = "";
   mjModel* m = mj_loadXML(file.string().c_str(), nullptr, error, sizeof error);
   if (m == nullptr) throw SimError(source.string() + ": MuJoCo cannot compile the scene built from it (" + file.filename().string() + "): " + join_lines(error));
   return std::unique_ptr<mjModel, ModelDeleter>(m);
+}
+inline std::unique_ptr<mjModel, ModelDeleter> load_model(const std::filesystem::path& file, const std::filesystem::path& source) {
+  const std::lock_guard lock(compiler_mutex());
+  return load_model_locked(file, source);
 }
 
 // The URDF with MuJoCo's compiler extension (keep every link as a body, drop visuals: the
@@ -191,7 +206,8 @@ inline std::filesystem::path write_scene_xml(const SceneOptions& options, const 
   const std::filesystem::path urdf_out = options.work_dir / "robot.urdf";
   internal::write_text(urdf_out, internal::urdf_for_mujoco(internal::read_text(options.robot_urdf), options.robot_urdf, options.H_RW));
   {
-    auto robot = internal::load_model(urdf_out, options.robot_urdf);
+    const std::lock_guard lock(internal::compiler_mutex());  // the load and the save of its model
+    auto robot = internal::load_model_locked(urdf_out, options.robot_urdf);
     char error[1024] = "";
     if (!mj_saveLastXML((options.work_dir / "robot.xml").string().c_str(), robot.get(), error, sizeof error))
       throw SimError((options.work_dir / "robot.xml").string() + ": cannot write: " + error);
