@@ -24,4 +24,11 @@ done
 hudor_install_deps
 hudor_build "${cmake_args[@]}"
 cd "${HUDOR_BUILD_DIR:-$here/../build}"
-ctest --output-on-failure -j "${HUDOR_JOBS:-$(nproc)}" "${ctest_args[@]}"
+status=0
+ctest --output-on-failure -j "${HUDOR_JOBS:-$(nproc)}" "${ctest_args[@]}" || status=$?
+if [ "$status" -ne 0 ]; then
+  # The end of each failed test's output once more, after ctest's summary: a log read from its end
+  # (CI's) shows why a test failed, not only which.
+  bash "$here/failed_tests.sh" Testing/Temporary/LastTest.log
+fi
+exit "$status"

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -37,6 +38,24 @@ inline std::string read_text(const fs::path& file) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// "" when the two texts are the same, else where they first differ, in a line a failed CHECK can
+// print (a whole checkpoint in a CHECK's expansion would bury the log): the byte, its line, up to
+// 60 bytes of each from there (unprintable bytes as '.') and both sizes.
+inline std::string first_difference(const std::string& a, const std::string& b) {
+  if (a == b) return "";
+  std::size_t at = 0;
+  while (at < a.size() && at < b.size() && a[at] == b[at]) ++at;
+  const auto line = 1 + std::count(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  const auto excerpt = [at](const std::string& s) {
+    std::string e = s.substr(std::min(at, s.size()), 60);
+    for (char& c : e)
+      if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '.';
+    return "'" + e + "'";
+  };
+  return "first differ at byte " + std::to_string(at) + " (line " + std::to_string(line) + "): " + excerpt(a) + " vs " + excerpt(b) + "; sizes " +
+         std::to_string(a.size()) + " and " + std::to_string(b.size());
 }
 
 inline fs::path scratch_dir(const std::string& name) {

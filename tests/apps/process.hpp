@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -31,6 +32,12 @@ struct Ending {
   int signal = 0;
   std::string out, err;
 };
+
+/// How the child ended, in words: "exit code N" or "killed by signal S (its name)".
+inline std::string ended_how(const Ending& e) {
+  if (e.signal != 0) return "killed by signal " + std::to_string(e.signal) + " (" + ::strsignal(e.signal) + ")";
+  return "exit code " + std::to_string(e.exit_code);
+}
 
 /// Starts command_line (arguments already quoted) with `env` ("NAME=value") added to the environment.
 inline Child spawn(const std::string& command_line, const fs::path& scratch, const std::string& tag,

@@ -70,7 +70,7 @@ TEST_CASE("a training run killed at random instants at least 30 times and resume
   CHECK(names == reference_names);
   for (const char* file : {"checkpoint.bin", "best_checkpoint.bin", "best.json", "trajectories.csv", "validation.csv", "run.json", "reward.dat", "measure.dat", "trajectory.dat"}) {
     INFO(file);
-    CHECK(read_text(killed / file) == read_text(straight / file));
+    CHECK(first_difference(read_text(killed / file), read_text(straight / file)) == "");
   }
   for (const char* script : {"reward.gp", "measure.gp", "trajectory.gp"}) {
     INFO(script);

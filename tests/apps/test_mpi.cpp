@@ -46,7 +46,7 @@ const fs::path& reference_run() {
     const fs::path scratch = scratch_dir("mpi_reference");
     const fs::path dir = scratch / "envs2";
     const Ending e = wait_for(spawn(quoted(HUDOR_TRAIN_EXE) + " --envs 2" + train_flags(dir, k_episodes), scratch, "envs2"));
-    INFO(e.err);
+    INFO(ended_how(e) << "; its stderr:\n" << e.err);
     REQUIRE(e.exit_code == 0);
     return dir;
   }();
@@ -57,11 +57,16 @@ void check_same_run(const fs::path& run) {
   const fs::path& reference = reference_run();
   for (const char* file : {"checkpoint.bin", "best_checkpoint.bin", "best.json", "trajectories.csv", "validation.csv", "run.json", "reward.dat"}) {
     INFO(file);
-    CHECK(read_text(run / file) == read_text(reference / file));
+    CHECK(first_difference(read_text(run / file), read_text(reference / file)) == "");
   }
   const auto rows = hudor::test::untimed_log_rows(run / "train_log.csv");
   CHECK(rows.size() == static_cast<std::size_t>(k_episodes + 1));
-  CHECK(rows == hudor::test::untimed_log_rows(reference / "train_log.csv"));
+  const auto joined = [](const std::vector<std::string>& lines) {
+    std::string text;
+    for (const std::string& line : lines) text += line + "\n";
+    return text;
+  };
+  CHECK(first_difference(joined(rows), joined(hudor::test::untimed_log_rows(reference / "train_log.csv"))) == "");
 }
 
 // The pid of MPI rank `rank` among the children of mpirun (its environment says which rank it is), or -1.
@@ -92,7 +97,7 @@ TEST_CASE("hudor-train --mpi on 3 mpi ranks (a learner, two actors) is the run o
   const fs::path scratch = scratch_dir("mpi_same");
   const fs::path run = scratch / "mpi";
   const Ending e = wait_for(spawn(mpirun("") + train_flags(run, k_episodes), scratch, "mpi", k_mpi_env));
-  INFO(e.err);
+  INFO(ended_how(e) << "; its stderr:\n" << e.err);
   REQUIRE(e.exit_code == 0);
   CHECK(read_text(run / "progress.log").find("2 actor ranks (MPI)") != std::string::npos);
   check_same_run(run);
@@ -108,7 +113,7 @@ TEST_CASE("an mpi actor killed mid-run is lost: the learner says so, plays its e
   REQUIRE(actor > 0);
   REQUIRE(::kill(actor, SIGKILL) == 0);
   const Ending e = wait_for(c);
-  INFO(e.err);
+  INFO(ended_how(e) << "; its stderr:\n" << e.err);
   REQUIRE(e.exit_code == 0);
   const std::string progress = read_text(run / "progress.log");
   // Killed while it played (its episode never came) or between rounds (it never took the next work).
@@ -133,7 +138,7 @@ TEST_CASE("an mpi run whose learner is killed mid-run and resumed from its check
   CHECK(killed.exit_code != 0);
   REQUIRE(lines_of(run / "train_log.csv").size() < static_cast<std::size_t>(k_episodes + 1));
   const Ending resumed = wait_for(spawn(mpirun("") + train_flags(run, k_episodes) + " --resume", scratch, "resumed", k_mpi_env));
-  INFO(resumed.err);
+  INFO(ended_how(resumed) << "; its stderr:\n" << resumed.err);
   REQUIRE(resumed.exit_code == 0);
   check_same_run(run);
 }
