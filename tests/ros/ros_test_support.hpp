@@ -59,8 +59,13 @@ class ChildProcess {
   }
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
-  /// Whether the process is still running.
-  [[nodiscard]] bool running() const { return exit_status_ < 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+  /// Whether the process is still running. An ended one is not reaped here (WNOWAIT): wait()
+  /// reaps it and keeps its status, so the destructor never signals a pid the kernel gave away.
+  [[nodiscard]] bool running() const {
+    if (exit_status_ >= 0) return false;
+    siginfo_t info{};
+    return ::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0;
+  }
   /// Waits up to timeout_s for the process to end: its exit status, or -1 while it still runs.
   int wait(double timeout_s) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);

@@ -132,8 +132,10 @@ TEST_CASE("ros: a short training run through the bridge tracks the camera frames
     CHECK(std::isfinite(s.reward));
     CHECK(std::isfinite(s.raw_reward));
     CHECK(s.raw_reward <= 0.0);
-    // The robot went where the rollout sent it: the last target sent is where the fake drivers are.
-    CHECK((robot.observe().q - robot.hold_target()).cwiseAbs().maxCoeff() < 0.02);
+    // The robot went where the rollout sent it: the last target sent is where the fake drivers are,
+    // within the lag of the last real-time step (0.022 rad seen once in a full ctest -j2 on the 2
+    // cores, under 0.02 when alone).
+    CHECK((robot.observe().q - robot.hold_target()).cwiseAbs().maxCoeff() < 0.03);
   }
   CHECK(trainer.episodes_done() == episodes);
   CHECK(trainer.policy().global_step() == episodes * (steps - 1));
