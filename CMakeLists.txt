@@ -12,6 +12,7 @@ option(HUDOR_BUILD_EXAMPLES "Build the example apps" ${PROJECT_IS_TOP_LEVEL})
 option(HUDOR_WERROR "Treat warnings as errors in the project's own targets" OFF)
 option(HUDOR_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HUDOR_BUILD_PYTHON "Build the Python module (pybind11) and its pytest tests" ${PROJECT_IS_TOP_LEVEL})
+option(HUDOR_NATIVE "Compile the project's own targets for this machine's CPU (-march=native: AVX-512 where it has it; the binaries then run only on CPUs like it)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -145,6 +146,18 @@ message(STATUS "hudor components: json=${nlohmann_json_FOUND} collision=${fcl_FO
 # Warning flags for the project's own executables (never pushed onto users).
 add_library(hudor_warnings INTERFACE)
 target_compile_options(hudor_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${HUDOR_WERROR}>:-Werror>)
+if(HUDOR_NATIVE)
+  target_compile_options(hudor_warnings INTERFACE -march=native)
+  # GCC 12 raises false positives on AVX-512 code, none in hudor's code (docs/perf/policy.md):
+  # -Wmaybe-uninitialized and -Wuninitialized on its own avx512fintrin.h's `__m512i __Y = __Y;`
+  # (an intrinsic's deliberately undefined vector; 149 + 2 in hudor-bench-policy), and
+  # -Warray-bounds on Eigen's 8-wide packet path of an assignment from a 2- or 4-vector, a path the
+  # size never takes (10 in hudor-test-policy). The three are off in this build only: the default
+  # build keeps them for hudor's code.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(hudor_warnings INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized -Wno-array-bounds)
+  endif()
+endif()
 if(HUDOR_SANITIZE)
   target_compile_options(hudor_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)

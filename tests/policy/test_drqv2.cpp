@@ -479,13 +479,16 @@ TEST_CASE("an action repeat holds each decision and stores one transition per de
   const Eigen::Array<float, 12, 1> mask = mask_vector<float>(config.exploration_mask).array();
   const float limit = static_cast<float>(config.residual_limit_m);
   const Eigen::Matrix<float, 12, 1> pi0 = policy.learner().policy_mean(first.vector());
-  CHECK((a0.array() - mask * limit * pi0.array()).abs().maxCoeff() == 0.0f);
+  // To a rounding of the product: under HUDOR_NATIVE (-march=native) GCC fuses this line's
+  // multiply and subtract into an FMA, which keeps the product unrounded.
+  const float rounding = 4 * std::numeric_limits<float>::epsilon() * limit;
+  CHECK((a0.array() - mask * limit * pi0.array()).abs().maxCoeff() <= rounding);
   CHECK(policy.act(observation(), true) == a0);
   CHECK(policy.act(observation(), true) == a0);
   const ResidualObservation<float, 4> fourth = observation();
   const Eigen::Matrix<float, 12, 1> a3 = policy.act(fourth, true);
   const Eigen::Matrix<float, 12, 1> pi3 = policy.learner().policy_mean(fourth.vector());
-  CHECK((a3.array() - mask * limit * pi3.array()).abs().maxCoeff() == 0.0f);
+  CHECK((a3.array() - mask * limit * pi3.array()).abs().maxCoeff() <= rounding);
   CHECK(policy.episode_step() == 0);  // evaluation records nothing
 
   // A checkpoint between two decisions is refused on load (the held residual is not stored).
