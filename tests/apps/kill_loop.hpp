@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <iostream>
 #include <random>
 #include <string>
 #include <thread>
@@ -23,6 +24,7 @@
 #include <catch2/catch.hpp>
 
 #include "app_test_support.hpp"
+#include "hudor/core/files.hpp"
 #include "process.hpp"
 
 namespace hudor::test::apps {
@@ -76,6 +78,29 @@ inline KillLoop kill_and_resume(const std::function<std::string(bool)>& command,
     }
   }
   return loop;
+}
+
+/// The entries of a run folder after a kill loop, sorted, without the temporaries a kill left
+/// between their mkdir and their marker's text (an empty folder, or one holding only an empty
+/// marker): remove_stale_temporaries takes those only once they are 60 s old, since a live owner
+/// may still be making one (core/files.hpp). Any other temporary stays in the list.
+inline std::vector<std::string> settled_entries(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const std::string& name : entries(dir)) {
+    const fs::path p = dir / name;
+    std::error_code ec;
+    if (hudor::internal::temporary_folder_name(name) && fs::is_directory(p, ec)) {
+      const auto inside = entries(p);
+      const fs::path marker = p / hudor::internal::k_temporary_marker_file;
+      if (inside.empty() || (inside.size() == 1 && inside.front() == marker.filename().string() && fs::file_size(marker, ec) == 0 && !ec)) {
+        std::cout << "settled_entries: " << name << " left by a kill as it was being made (" << (inside.empty() ? "empty" : "an empty marker") << ")\n";
+        continue;
+      }
+    }
+    names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 /// Replaces every occurrence of from by to (the plot scripts name their own folder).

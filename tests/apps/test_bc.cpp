@@ -173,10 +173,7 @@ TEST_CASE("a hudor-bc-train run killed at random instants and resumed each time 
             << where.str() << "\n";
   CHECK(std::set<std::size_t>(loop.rows_at_kill.begin(), loop.rows_at_kill.end()).size() >= 3);  // kills spread over the run
 
-  auto names = entries(killed), reference_names = entries(straight);
-  std::sort(names.begin(), names.end());
-  std::sort(reference_names.begin(), reference_names.end());
-  CHECK(names == reference_names);  // no temporary left
+  CHECK(settled_entries(killed) == settled_entries(straight));  // no temporary left
   for (const char* file : {"checkpoint.bin", "run.json", "loss.dat"}) {
     INFO(file);
     CHECK(bytes(killed / file) == bytes(straight / file));

@@ -64,10 +64,7 @@ TEST_CASE("a training run killed at random instants at least 30 times and resume
   CHECK(std::set<std::size_t>(logged_at_kill.begin(), logged_at_kill.end()).size() >= 3);  // kills spread over the run
 
   // The same files, no temporary left.
-  auto names = entries(killed), reference_names = entries(straight);
-  std::sort(names.begin(), names.end());
-  std::sort(reference_names.begin(), reference_names.end());
-  CHECK(names == reference_names);
+  CHECK(settled_entries(killed) == settled_entries(straight));
   for (const char* file : {"checkpoint.bin", "best_checkpoint.bin", "best.json", "trajectories.csv", "validation.csv", "run.json", "reward.dat", "measure.dat", "trajectory.dat"}) {
     INFO(file);
     CHECK(first_difference(read_text(killed / file), read_text(straight / file)) == "");
