@@ -8,10 +8,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -46,8 +48,17 @@ inline Child spawn(const std::string& command_line, const fs::path& scratch, con
   c.out = scratch / (tag + ".out");
   c.err = scratch / (tag + ".err");
   const std::string shell = "exec " + command_line + " > '" + c.out.string() + "' 2> '" + c.err.string() + "'";
+  // env's variables replace the test's own of the same name (a duplicate would reach mpirun's
+  // ranks in either order: scripts/test.sh --sanitize exports LSAN_OPTIONS, and the MPI tests set
+  // their own).
   std::vector<std::string> vars(env);
-  for (char** e = environ; *e != nullptr; ++e) vars.emplace_back(*e);
+  const auto named_in_env = [&env](const char* var) {
+    const std::string_view v(var);
+    const std::string_view name = v.substr(0, v.find('='));
+    return std::any_of(env.begin(), env.end(), [name](const std::string& e) { return std::string_view(e).substr(0, e.find('=')) == name; });
+  };
+  for (char** e = environ; *e != nullptr; ++e)
+    if (!named_in_env(*e)) vars.emplace_back(*e);
   std::vector<char*> envp;
   for (std::string& v : vars) envp.push_back(v.data());
   envp.push_back(nullptr);
