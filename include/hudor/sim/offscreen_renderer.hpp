@@ -6,8 +6,8 @@
 //
 // Renderers on different threads (hudor-train --envs N) take turns: Debian 12's OSMesa (Mesa 22,
 // llvmpipe) shares one screen among its contexts, and two threads rendering at once crashed it
-// inside mjr_render (a segmentation fault in about 1 of 30 runs of `hudor-train --envs 2` beside
-// another busy process; both threads were in llvmpipe). Every GL call of this file holds
+// inside mjr_render (a segmentation fault in 3 of 62 runs of `hudor-train --envs 2` beside the
+// kill test; both threads were in llvmpipe; docs/scaling.md). Every GL call of this file holds
 // render_mutex(); MuJoCo's scene update and the rows' flip run outside it.
 
 #include <GL/osmesa.h>
