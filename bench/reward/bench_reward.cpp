@@ -125,6 +125,46 @@ void BM_Sinkhorn100Cosine(benchmark::State& state) {
   state.counters["marginal_error"] = result.marginal_error;
 }
 
+// Sinkhorn's floor on the same problem: the two 100 x 100 kernel products of each of its 100
+// iterations (K^T u, then K v, as sinkhorn does them), and the kernel's build (10,000 exp), which
+// it does once here. Sinkhorn100Cosine less these two is its per-iteration bookkeeping.
+template <class Scalar>
+void BM_SinkhornKernelProducts100(benchmark::State& state) {
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> cost =
+      hudor::reward::cost_matrix(features(true), features(false), hudor::reward::Cost::cosine).cast<Scalar>();
+  hudor::reward::SinkhornWorkspace<Scalar> start(100, 100);
+  start.alpha.setZero();
+  for (Eigen::Index j = 0; j < 100; ++j) start.beta(j) = cost.col(j).minCoeff();
+  hudor::reward::internal::rebuild_kernel(start, cost, Scalar(0.01));
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> kernel = start.kernel;
+  Vector u = Vector::Constant(100, Scalar(0.01)), v = Vector::Constant(100, Scalar(1)), t_u(100), k_v(100);
+  for (auto _ : state) {
+    for (int it = 0; it < 100; ++it) {
+      t_u.noalias() = kernel.transpose() * u;
+      v(it) += t_u(it) * Scalar(1e-30);  // v depends on K^T u, u on K v, as in the iteration
+      k_v.noalias() = kernel * v;
+      u(it) += k_v(it) * Scalar(1e-30);
+    }
+    benchmark::DoNotOptimize(u.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+template <class Scalar>
+void BM_SinkhornKernelBuild100(benchmark::State& state) {
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> cost =
+      hudor::reward::cost_matrix(features(true), features(false), hudor::reward::Cost::cosine).cast<Scalar>();
+  hudor::reward::SinkhornWorkspace<Scalar> workspace(100, 100);
+  workspace.alpha.setZero();  // sinkhorn's start: beta = the column minima of the cost
+  for (Eigen::Index j = 0; j < 100; ++j) workspace.beta(j) = cost.col(j).minCoeff();
+  for (auto _ : state) {
+    hudor::reward::internal::rebuild_kernel(workspace, cost, Scalar(0.01));
+    benchmark::DoNotOptimize(workspace.kernel.data());
+    benchmark::ClobberMemory();
+  }
+}
+
 // The whole FISH reward of one episode: cosine cost of 100 x 512 features, Sinkhorn, rewards.
 void BM_ImageOtReward100(benchmark::State& state) {
   const Eigen::MatrixXd robot = features(true), human = features(false);
@@ -178,6 +218,10 @@ BENCHMARK(BM_RewardFromMotion<float>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RewardFromMotion<double>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sinkhorn100Cosine<double>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sinkhorn100Cosine<float>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SinkhornKernelProducts100<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SinkhornKernelProducts100<float>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SinkhornKernelBuild100<double>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SinkhornKernelBuild100<float>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ImageOtReward100)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
