@@ -9,10 +9,13 @@
 #     (hudor-eval --object, the paper's Fig. 5; rows in new_objects.jsonl).
 # HuDOR is the paper's per-step residual; constant is the replay plus the correction with the
 # highest HuDOR reward on hudor-gap's grid over dev starts (--gap-starts, its levels per task), its
-# grid's episodes reported as its budget. Then results.jsonl, a table with 95 % Wilson intervals and
-# one figure per task (results/<task>_success.png: each method's success rate on the test starts
-# with its interval, per demonstration seed). Installs what is missing and builds like demo.sh.
-#   scripts/results.sh [--episodes N] [--configs N] [--gap-starts N] [--jobs J] [--tasks "a b"] [--seeds "0 1 2"]
+# grid's episodes reported as its budget. Every training run plays ENVS environments at once
+# (hudor-train --envs, docs/scaling.md), JOBS runs at a time; each stage says how long it took.
+# ENVS is part of a run (it is the same run for its seed and ENVS, on any machine); JOBS is not.
+# Then results.jsonl, a table with 95 % Wilson intervals and one figure per task
+# (results/<task>_success.png: each method's success rate on the test starts with its interval,
+# per demonstration seed). Installs what is missing and builds like demo.sh.
+#   scripts/results.sh [--episodes N] [--configs N] [--gap-starts N] [--jobs J] [--envs E] [--tasks "a b"] [--seeds "0 1 2"]
 #                      [--training-seeds "1 2"] [--held-tasks "card_sliding"] [--out DIR]
 # HUDOR_RESULTS_CHECK_ONLY=1 checks the arguments and stops before installing, building or running.
 set -euo pipefail
@@ -21,6 +24,7 @@ episodes=300
 configs=30
 gap_starts=10
 jobs=2
+envs=2
 tasks="paper_sliding bread_picking card_sliding music_box_opening"
 seeds="0 1 2"
 training_seeds="1 2"
@@ -32,6 +36,7 @@ while [ $# -gt 0 ]; do
     --configs) configs="${2:?--configs needs a number}"; shift 2 ;;
     --gap-starts) gap_starts="${2:?--gap-starts needs a number}"; shift 2 ;;
     --jobs) jobs="${2:?--jobs needs a number}"; shift 2 ;;
+    --envs) envs="${2:?--envs needs a number}"; shift 2 ;;
     --tasks) tasks="${2:?--tasks needs names}"; shift 2 ;;
     --seeds) seeds="${2:?--seeds needs numbers}"; shift 2 ;;
     --training-seeds) training_seeds="${2-}"; shift 2 ;;
@@ -42,7 +47,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 # Every argument checked before anything is installed, built or run.
-for pair in "--episodes:$episodes" "--configs:$configs" "--gap-starts:$gap_starts" "--jobs:$jobs"; do
+for pair in "--episodes:$episodes" "--configs:$configs" "--gap-starts:$gap_starts" "--jobs:$jobs" "--envs:$envs"; do
   [[ "${pair#*:}" =~ ^[1-9][0-9]*$ ]] || { echo "results.sh: ${pair%%:*} '${pair#*:}': not a positive integer" >&2; exit 2; }
 done
 for n in $seeds $training_seeds; do
@@ -64,6 +69,14 @@ build="${HUDOR_BUILD_DIR:-$here/../build}"
 hudor_keep_aside "$out"
 mkdir -p "$out"
 start=$(date +%s)
+stage_start=$start
+# stage_took NAME: how long the stage just ended took (and the next one starts now).
+stage_took() {
+  local now
+  now=$(date +%s)
+  echo "== $1 took $(( now - stage_start )) s"
+  stage_start=$now
+}
 # The grid's levels per explored axis: 5 on the tasks that explore x and z, 3 on the music box (x, y, z).
 levels_of() { [ "$1" = music_box_opening ] && echo 3 || echo 5; }
 
@@ -90,8 +103,8 @@ for seed in $seeds; do
     [ "$seed" = 0 ] && rewards="hudor point_ot image_ot"
     for reward in $rewards; do
       hudor_at_most "$jobs"
-      hudor_say "== [$task, demonstration seed $seed] training $reward (training seed 0, $episodes episodes)"
-      hudor_train "$dir/demo" "$dir/runs/$reward" "$reward" "$episodes" 0 > "$dir/runs/$reward.out" 2>&1 &
+      hudor_say "== [$task, demonstration seed $seed] training $reward (training seed 0, $episodes episodes, $envs environments)"
+      hudor_train "$dir/demo" "$dir/runs/$reward" "$reward" "$episodes" 0 --envs "$envs" > "$dir/runs/$reward.out" 2>&1 &
       pids+=($!)
       hudor_status_add $! "$dir/runs/$reward.out"
     done
@@ -100,7 +113,7 @@ for seed in $seeds; do
         hudor_at_most "$jobs"
         hudor_say "== [$task, demonstration seed 0] training hudor at training seed $training_seed"
         mkdir -p "$dir/runs_training_seed$training_seed"
-        hudor_train "$dir/demo" "$dir/runs_training_seed$training_seed/hudor" hudor "$episodes" "$training_seed" \
+        hudor_train "$dir/demo" "$dir/runs_training_seed$training_seed/hudor" hudor "$episodes" "$training_seed" --envs "$envs" \
           > "$dir/runs_training_seed$training_seed/hudor.out" 2>&1 &
         pids+=($!)
         hudor_status_add $! "$dir/runs_training_seed$training_seed/hudor.out"
@@ -108,7 +121,7 @@ for seed in $seeds; do
       if [[ " $held_tasks " == *" $task "* ]]; then
         hudor_at_most "$jobs"
         hudor_say "== [$task, demonstration seed 0] training hudor_held (the held variant)"
-        hudor_train "$dir/demo" "$dir/runs/hudor_held" hudor "$episodes" 0 --policy held > "$dir/runs/hudor_held.out" 2>&1 &
+        hudor_train "$dir/demo" "$dir/runs/hudor_held" hudor "$episodes" 0 --policy held --envs "$envs" > "$dir/runs/hudor_held.out" 2>&1 &
         pids+=($!)
         hudor_status_add $! "$dir/runs/hudor_held.out"
       fi
@@ -121,6 +134,7 @@ if ! hudor_wait "${pids[@]}"; then
   exit 1
 fi
 hudor_status_clear
+stage_took "the demonstrations, the constant's grids and the training runs"
 
 # 3. The evaluations on the test starts, JOBS at a time.
 pids=()
@@ -150,6 +164,7 @@ if ! hudor_wait "${pids[@]}"; then
   echo "results.sh: an evaluation failed (its .err beside it under $out)" >&2
   exit 1
 fi
+stage_took "the evaluations on the test starts"
 
 # 4. New objects (the paper's Fig. 5): seed 0's policies, not retrained, on each new object of
 # tasks/new_objects/ (its scene, mask and success; the human video the task's own) on the test starts.
@@ -176,6 +191,7 @@ if [[ " $seeds " == *" 0 "* ]] && [ -d "$objects_dir" ]; then
     exit 1
   fi
   find "$out/seed0" -name "object_*.jsonl" -exec cat {} + > "$out/new_objects.jsonl"
+  stage_took "the new objects' evaluations"
 fi
 
 cat "$out"/seed*/*/eval*.jsonl > "$out/results.jsonl"

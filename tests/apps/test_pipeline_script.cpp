@@ -178,6 +178,7 @@ TEST_CASE("results.sh checks its arguments before it installs, builds or runs an
   CHECK_THAT(ok_text, Catch::Contains("arguments valid"));
   for (const auto& [args, expected] : {std::pair<std::string, std::string>{"--episodes 0", "--episodes '0'"},
                                        {"--configs x", "--configs 'x'"},
+                                       {"--envs 0", "--envs '0'"},
                                        {"--tasks 'paper_sliding paper'", "task 'paper'"},
                                        {"--held-tasks cards", "task 'cards'"},
                                        {"--seeds '0 -1'", "seed '-1'"},
