@@ -44,11 +44,13 @@ struct SuccessResult {
 };
 
 /// What the judge is told at the end of an episode: its name (for a prompt or a log line) and the
-/// tracker's estimate of the object's motion since frame 0 (the centroid's translation as a
-/// fraction of the image's width and height, and the rotation term; reward/object_motion.hpp).
+/// tracker's estimate of the object's motion since frame 0: the centroid's translation as a
+/// fraction of the image's width and height with the rotation term (reward/object_motion.hpp), and
+/// the centroid's displacement across the object's surface plane (world frame, m).
 struct JudgeRequest {
   std::string what;
   Eigen::Vector3d tracked_motion = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tracked_displacement_m = Eigen::Vector3d::Zero();
 };
 
 /// A judge of episodes in environments of type Env: observe(env, trace) after the reset and after

@@ -14,8 +14,12 @@
 // from sim::SimTask, the same on the robot as in the simulator. sim_session.hpp builds a session
 // in the MuJoCo scene.
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -287,7 +291,8 @@ class TaskSession {
       out.rollout = stepper_->finish();
       out.offset_m = offset_m_;
       out.trace = std::move(trace_);
-      out.result = session_.judge_.judge(out.trace, env::JudgeRequest{what_, observer_->motion().template cast<double>()});
+      out.result = session_.judge_.judge(out.trace, env::JudgeRequest{what_, observer_->motion().template cast<double>(),
+                                                                       session_.tracked_displacement_m(out.rollout)});
       return out;
     }
 
@@ -324,20 +329,48 @@ class TaskSession {
     return episode->finish();
   }
 
+  /// The tracker's estimate of how far the object moved in an episode: its points' centroid in the
+  /// first and the last frame, back-projected onto the object's surface plane (world frame, m).
+  [[nodiscard]] Eigen::Vector3d tracked_displacement_m(const pipeline::RolloutRecord<Robot>& rollout) const {
+    const tracking::PointTracksf& tracks = rollout.tracks;
+    if (tracks.num_frames() < 2 || tracks.num_points() == 0) return Eigen::Vector3d::Zero();
+    const env::CameraInfo camera = env_->camera();
+    const double z = description_.object_surface_height_m;
+    const auto at = [&](int t) {
+      return pipeline::back_project_to_plane(camera, tracks.frame(t).rowwise().mean().template cast<double>(), z);
+    };
+    return at(tracks.num_frames() - 1) - at(0);
+  }
+
   /// The safety limits every command passes (replay, training and evaluation alike): the model's
   /// joint and velocity limits, a fingertip workspace box (robot base frame) whose floor keeps every
-  /// fingertip target at most 2 cm into the table (its sides and top only bound the scene: the home
-  /// pose points up), and the watchdog: an observation older than one control period is stale.
+  /// fingertip target at most 2 cm into the table below the robot base (its sides and top only bound
+  /// the scene, a 2.4 x 2.4 x 1.6 m box of the world: the home pose points up), and the watchdog: an
+  /// observation older than one control period is stale. The box is axis-aligned in the robot base
+  /// frame, so the base must stand level on the table (a calibrated H_RW within k_max_base_tilt_deg);
+  /// any yaw is fine.
   [[nodiscard]] static env::SafetyLimits<Robot> safety_limits(const Env& env) {
     env::SafetyLimits<Robot> limits = env::SafetyLimits<Robot>::from_model(env.control_period_s());
-    const Eigen::Isometry3d H_WR = env.robot_base_pose().inverse();
-    if (!H_WR.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-9))
-      throw ExperimentError("TaskSession: the workspace box assumes a robot base aligned with the world");
-    limits.workspace_min_m = H_WR * Eigen::Vector3d(-1.2, -1.2, -0.02);
-    limits.workspace_max_m = H_WR * Eigen::Vector3d(1.2, 1.2, 1.6);
+    const Eigen::Isometry3d H_RW = env.robot_base_pose();
+    const Eigen::Isometry3d H_WR = H_RW.inverse();
+    const double tilt_deg = std::acos(std::clamp(H_RW.linear()(2, 2), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+    if (!(tilt_deg <= k_max_base_tilt_deg))
+      throw ExperimentError("TaskSession: the robot base is tilted " + std::to_string(tilt_deg) + " deg against the table (H_RW), more than " +
+                            std::to_string(k_max_base_tilt_deg) + ": the workspace box's floor assumes a base level with the table");
+    limits.workspace_min_m.setConstant(std::numeric_limits<double>::infinity());
+    limits.workspace_max_m.setConstant(-std::numeric_limits<double>::infinity());
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d world(corner & 1 ? 1.2 : -1.2, corner & 2 ? 1.2 : -1.2, corner & 4 ? 1.6 : -0.02);
+      limits.workspace_min_m = limits.workspace_min_m.cwiseMin(H_WR * world);
+      limits.workspace_max_m = limits.workspace_max_m.cwiseMax(H_WR * world);
+    }
+    // The floor: 2 cm below the table top under the base's own origin.
+    limits.workspace_min_m.z() = (H_WR * Eigen::Vector3d(H_RW.translation().x(), H_RW.translation().y(), -0.02)).z();
     limits.max_observation_age_s = env.control_period_s();
     return limits;
   }
+  /// How far the robot base may lean against the table for the workspace box (deg).
+  static constexpr double k_max_base_tilt_deg = 5.0;
 
  private:
   [[nodiscard]] Eigen::Vector3d locate(const cv::Mat& bgr, const std::string& what, bool human = false) const {

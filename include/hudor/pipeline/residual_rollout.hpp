@@ -299,6 +299,9 @@ class RolloutStepper {
     timed(out_.times.physics_s, [&] {
       const auto& report = safety_.send_joint_targets(result.q);
       if (report.refused()) out_.refusals.push_back(what_ + ": command " + std::to_string(commands_) + ": " + report.describe());
+      // A feed that went quiet stops the episode (the robot is held): nothing after it is measured.
+      if (report.has(env::SafetyCheck::stale_observation))
+        throw PipelineError(what_ + ": stopped at command " + std::to_string(commands_) + ": " + report.describe());
     });
     ++commands_;
     after_command_(safety_.inner());
@@ -350,7 +353,8 @@ void play(Stepper& stepper, policy::ResidualPolicy<float, Tips>* policy, Residua
 }
 
 /// Runs one episode (RolloutStepper) with a policy (play): the episode's record. policy may be null
-/// only in ResidualMode::replay. Throws PipelineError if the object is not found in frame 0.
+/// only in ResidualMode::replay. Throws PipelineError if the object is not found in frame 0, and
+/// when a command is refused because the observations went stale (the report names the quiet feed).
 template <class Env, class Ik, class Tracker, class AfterCommand>
   requires env::Environment<Env>
 [[nodiscard]] RolloutRecord<typename Env::Robot> run_rollout(env::SafetyLayer<Env>& safety, const RolloutPlan<typename Env::Robot>& plan,

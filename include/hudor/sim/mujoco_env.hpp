@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hudor/env/environment.hpp"
+#include "hudor/kinematics/configuration.hpp"
 #include "hudor/kinematics/hand.hpp"
 #include "hudor/sim/offscreen_renderer.hpp"
 #include "hudor/sim/scene.hpp"
@@ -78,15 +79,7 @@ class MujocoEnvironment {
   }
 
   /// The middle of each joint's range, 0 for unlimited joints (for the JACO: the arm upright).
-  [[nodiscard]] static Configuration<Robot> default_home_configuration() {
-    Configuration<Robot> q;
-    for (int i = 0; i < Robot::dof; ++i) {
-      const double lo = Robot::lower_limits[static_cast<std::size_t>(i)];
-      const double hi = Robot::upper_limits[static_cast<std::size_t>(i)];
-      q[i] = std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
-    }
-    return q;
-  }
+  [[nodiscard]] static Configuration<Robot> default_home_configuration() { return mid_limits<Robot>(); }
 
   /// Puts the robot at q_home (at rest, targets q_home) and the named free objects at their poses;
   /// the clock restarts at 0 and the first frame is taken.

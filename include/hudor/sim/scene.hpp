@@ -89,6 +89,15 @@ struct SceneOptions {
   double damping_ratio = 1.0;  // of each actuated joint about the home configuration
   Eigen::Vector4d robot_rgba{0.22, 0.22, 0.25, 1.0};
 
+  /// H_MW of the table's ArUco marker (marker -> world): its centre on the table top, its x and y
+  /// (OpenCV's marker frame: x right, y up, z out of the table) the world's turned by marker_yaw_rad.
+  [[nodiscard]] Eigen::Isometry3d marker_pose() const {
+    Eigen::Isometry3d h = Eigen::Isometry3d::Identity();
+    h.linear() = Eigen::AngleAxisd(marker_yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    h.translation() = Eigen::Vector3d(marker_xy_m.x(), marker_xy_m.y(), 0.0004);
+    return h;
+  }
+
   /// The JACO base on the table, 0.45 m behind the table centre, facing +x.
   static Eigen::Isometry3d default_robot_base_pose() {
     Eigen::Isometry3d h = Eigen::Isometry3d::Identity();
@@ -386,14 +395,8 @@ class MujocoScene {
     return info;
   }
 
-  /// H_MW of the ArUco marker: its centre, x along the marker's top edge (left to right), y down the
-  /// marker, z into the table (OpenCV's marker convention is x right, y up, z out: see marker_pose_cv()).
-  [[nodiscard]] Eigen::Isometry3d marker_pose() const {
-    Eigen::Isometry3d h = Eigen::Isometry3d::Identity();
-    h.linear() = Eigen::AngleAxisd(options_.marker_yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    h.translation() = Eigen::Vector3d(options_.marker_xy_m.x(), options_.marker_xy_m.y(), 0.0004);
-    return h;
-  }
+  /// H_MW of the ArUco marker (SceneOptions::marker_pose).
+  [[nodiscard]] Eigen::Isometry3d marker_pose() const { return options_.marker_pose(); }
 
  private:
   static const char* kind_name(mjtObj type) {
