@@ -1,5 +1,8 @@
 // hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot,bc_1,bc_30,pointcloud_bc] [--starts test|dev] [--configs N]
 //            [--checkpoint best|last] [--area-scale S] [--no-offset] [--object FILE] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]
+//            [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]
+// In the task's MuJoCo scene (--env sim, judged by its ground truth) or on the robot through the ROS
+// bridge (--env ros, judged by the operator; docs/real_robot.md): the same protocol on both.
 // The paper's protocol: N (30) initial object configurations drawn over the task's area (scaled
 // by --area-scale about its centre) from the test set's starts 0..N-1 (seeds 5000000.., read by
 // no other app; experiment/start_sets.hpp) or, with --starts dev, the dev set's (for choices), each played
@@ -43,6 +46,9 @@
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/robots/hand_traits.hpp"
+#if HUDOR_WITH_ROS
+#include "hudor/experiment/ros_session.hpp"
+#endif
 
 namespace {
 
@@ -51,7 +57,8 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-eval --demo DIR [--runs DIR] [--methods replay,constant,hudor,hudor_held,point_ot,image_ot,bc_1,bc_30,pointcloud_bc] [--starts test|dev] [--configs N] [--checkpoint best|last] [--area-scale S]"
-    " [--no-offset] [--object FILE] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]";
+    " [--no-offset] [--object FILE] [--json] [--json-out FILE] [--out DIR] [--force] [--grid G] [--tasks DIR] [--robot URDF]"
+    " [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]";
 
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> out;
@@ -61,8 +68,12 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return out;
 }
 
+template <class Session>
+int evaluate_in(Session& session, const ex::TaskSessionOptions& options, const ex::EvaluationRequest& request, bool json);
+
 int run(int argc, char** argv) {
-  const hudor::Arguments args(argc, argv, {"--demo", "--runs", "--methods", "--starts", "--configs", "--checkpoint", "--area-scale", "--object", "--out", "--json-out", "--grid", "--tasks", "--robot"},
+  const hudor::Arguments args(argc, argv, {"--demo", "--runs", "--methods", "--starts", "--configs", "--checkpoint", "--area-scale", "--object", "--out", "--json-out", "--grid", "--tasks", "--robot",
+                                           "--env", "--calibration", "--operator", "--operator-timeout"},
                            {"--no-offset", "--json", "--force"});
   ex::EvaluationRequest request;
   const std::string methods = args.text("--methods", "replay,hudor,point_ot,image_ot");
@@ -88,6 +99,10 @@ int run(int argc, char** argv) {
   if (const auto out = args.get("--out")) request.out_dir = *out;
   if (const auto file = args.get("--json-out")) request.json_out = *file;
   const bool json = args.has("--json");
+  const std::string environment = args.choice("--env", "sim", {"sim", "ros"});
+  if (environment == "sim")
+    for (const char* option : {"--calibration", "--operator", "--operator-timeout"})
+      if (args.has(option)) throw hudor::ArgumentError(std::string("option ") + option + ": only with --env ros");
 
   const hudor::ScratchDirectory scratch("hudor-eval");
   ex::TaskSessionOptions options = ex::session_options(args, HUDOR_SOURCE_DIR, scratch.path());
@@ -96,11 +111,27 @@ int run(int argc, char** argv) {
     options.object_file = *object;
   }
   options.render_depth = std::find(request.methods.begin(), request.methods.end(), "pointcloud_bc") != request.methods.end();
+  if (options.render_depth && environment == "ros")
+    throw hudor::ArgumentError("--methods pointcloud_bc: its point clouds come from the simulator's depth images; --env ros has none");
   request.robot_hash = ex::file_hash(options.robot_urdf);
   ex::check_evaluation_outputs(request, ex::evaluation_inputs(request, options));  // before any work
   std::optional<hudor::FolderLock> lock;  // one writer per --out folder, for the whole evaluation
   if (request.out_dir) lock.emplace(*request.out_dir, "--out");
+  if (environment == "ros") {
+#if HUDOR_WITH_ROS
+    auto session = ex::make_ros_session<Robot>(options, ex::robot_session_options(args));
+    return evaluate_in(session, options, request, json);
+#else
+    throw hudor::ArgumentError("--env ros: this build has no ROS bridge (hudor::ros: ROS 1 was not found, scripts/deps.sh)");
+#endif
+  }
   auto session = ex::make_sim_session<Robot>(options);
+  return evaluate_in(session, options, request, json);
+}
+
+/// The protocol in session (the simulator's or the robot's), its table or JSON rows printed.
+template <class Session>
+int evaluate_in(Session& session, const ex::TaskSessionOptions& options, const ex::EvaluationRequest& request, bool json) {
   const std::string demo_hash = ex::demonstration_hash(options.demo_dir, session.demonstration());
   const auto trainers = ex::load_methods(session, request, demo_hash);
   auto bc_methods = ex::load_bc_methods(session, request, demo_hash);

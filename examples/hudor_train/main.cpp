@@ -4,7 +4,10 @@
 //             [--validate-every N] [--validate-episodes M]
 //             [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
-// Online residual RL in the task's MuJoCo scene from one (simulated) human demonstration: each
+//             [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]
+// Online residual RL from one human demonstration, in the task's MuJoCo scene (--env sim) or on the
+// robot through the ROS bridge (--env ros: the JACO + Allegro's drivers, or hudor-sim-robot; the
+// operator judges each episode and resets the scene, docs/real_robot.md), the same loop on both: each
 // episode replays the retargeted fingertip trajectory plus the policy's residual, tracks the
 // object in the rendered frames, scores it against the human video with the chosen reward, and
 // updates the policy. Writes to --out: run.json (the settings and the demonstration's hash),
@@ -53,6 +56,9 @@
 #endif
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/robots/hand_traits.hpp"
+#if HUDOR_WITH_ROS
+#include "hudor/experiment/ros_session.hpp"
+#endif
 
 namespace {
 
@@ -61,15 +67,22 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
-    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]";
+    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]"
+    " [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]";
 
 int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv,
                            {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--exploration-noise", "--validate-every",
                             "--validate-episodes", "--seed", "--envs", "--grid",
-                            "--tasks", "--robot", "--mpi-timeout"},
+                            "--tasks", "--robot", "--mpi-timeout", "--env", "--calibration", "--operator", "--operator-timeout"},
                            {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames", "--mpi"});
   const bool mpi_run = args.has("--mpi");
+  const std::string environment = args.choice("--env", "sim", {"sim", "ros"});
+  if (environment == "ros" && (mpi_run || args.has("--envs")))
+    throw hudor::ArgumentError("--env ros: one robot, one environment; --envs and --mpi are for the simulator");
+  if (environment == "sim")
+    for (const char* option : {"--calibration", "--operator", "--operator-timeout"})
+      if (args.has(option)) throw hudor::ArgumentError(std::string("option ") + option + ": only with --env ros");
   if (mpi_run && args.has("--envs")) throw hudor::ArgumentError("--envs and --mpi: the actors of an MPI run are its ranks (mpirun -np P: P - 1 actors); give one of them");
   if (!mpi_run && args.has("--mpi-timeout")) throw hudor::ArgumentError("option --mpi-timeout: only with --mpi");
 #ifdef HUDOR_WITH_MPI
@@ -124,6 +137,7 @@ int run(int argc, char** argv) {
   request.quiet = args.has("--quiet");
   request.terminal = hudor::is_terminal(STDERR_FILENO);
   request.save_frames = args.has("--save-frames");
+  request.config.environment = environment;
   // The settings a session decides: the task file's training defaults and the run's identity.
   const auto settle = [&](const auto& session) {
     ex::apply_task_training_defaults(request.config, session.description(), args.has("--updates-per-step"), args.has("--episode-end"));
@@ -147,6 +161,27 @@ int run(int argc, char** argv) {
   hudor::check_output_not_input<ex::ExperimentError>(request.out, "--out", options.demo_dir, "--demo");
   const hudor::FolderLock lock(request.out, "--out");  // one writer per run folder, for the whole run
   request.config.grid_size = options.grid_size;
+  // The run's last line (its status), once the session settled the task's name.
+  const auto report = [&](const ex::TrainingOutcome& outcome) {
+    const std::string name = request.config.task + "/" + ex::method_name(request.config);
+    if (outcome.stopped_by_signal != 0) {
+      std::cerr << "hudor-train: " << name << ": stopped by signal " << outcome.stopped_by_signal << " after episode " << outcome.episodes_done
+                << "; checkpoint and logs are consistent, --resume continues\n";
+      return finish(hudor::ExitStatus::stopped(outcome.stopped_by_signal));
+    }
+    std::cout << "hudor-train: " << name << ": " << outcome.episodes_done << " episodes -> " << (request.out / ex::RunFiles::checkpoint).string()
+              << ", " << (request.out / ex::RunFiles::log).string() << ", plots " << (request.out / "reward.png").string() << "\n";
+    return finish(hudor::ExitStatus::ok);
+  };
+  if (environment == "ros") {
+#if HUDOR_WITH_ROS
+    auto session = ex::make_ros_session<Robot>(options, ex::robot_session_options(args));
+    settle(session);
+    return report(ex::train(session, request, std::cerr));
+#else
+    throw hudor::ArgumentError("--env ros: this build has no ROS bridge (hudor::ros: ROS 1 was not found, scripts/deps.sh)");
+#endif
+  }
   auto session = ex::make_sim_session<Robot>(options);
   settle(session);
   // Environment i > 0 of --envs: a session of its own, its scene compiled in its own folder.
@@ -157,21 +192,11 @@ int run(int argc, char** argv) {
   };
 #ifdef HUDOR_WITH_MPI
   const ex::TrainingOutcome outcome = player ? ex::train_mpi(session, request, std::cerr, *player) : ex::train(session, request, std::cerr, make_session);
+  if (player && !request.quiet) std::cerr << player->traffic_line();
 #else
   const ex::TrainingOutcome outcome = ex::train(session, request, std::cerr, make_session);
 #endif
-  const std::string name = request.config.task + "/" + ex::method_name(request.config);
-#ifdef HUDOR_WITH_MPI
-  if (player && !request.quiet) std::cerr << player->traffic_line();
-#endif
-  if (outcome.stopped_by_signal != 0) {
-    std::cerr << "hudor-train: " << name << ": stopped by signal " << outcome.stopped_by_signal << " after episode " << outcome.episodes_done
-              << "; checkpoint and logs are consistent, --resume continues\n";
-    return finish(hudor::ExitStatus::stopped(outcome.stopped_by_signal));
-  }
-  std::cout << "hudor-train: " << name << ": " << outcome.episodes_done << " episodes -> " << (request.out / ex::RunFiles::checkpoint).string()
-            << ", " << (request.out / ex::RunFiles::log).string() << ", plots " << (request.out / "reward.png").string() << "\n";
-  return finish(hudor::ExitStatus::ok);
+  return report(outcome);
 }
 
 }  // namespace

@@ -200,17 +200,21 @@ class BcCloudSource {
 
   /// The cloud of the frame the rollout grabbed last (valid until the next call).
   const bc::PointCloud& cloud(const Eigen::Vector3d& offset_m) {
-    const env::CameraInfo camera = env_.camera();
-    const std::vector<float>& depth = env_.last_depth_m();
-    const auto w = camera.intrinsics.width_px, h = camera.intrinsics.height_px;
-    if (static_cast<long>(depth.size()) != static_cast<long>(w) * h)
-      throw ExperimentError("the depth image holds " + std::to_string(depth.size()) + " values for a " + std::to_string(w) + " x " + std::to_string(h) + " camera");
-    depth_ = Eigen::Map<const bc::DepthImage>(depth.data(), h, w);
-    Eigen::Isometry3d H_CF = env_.robot_base_pose().inverse() * camera.H_CW;  // camera to the robot base frame
-    H_CF.pretranslate(-offset_m);
-    sampler_.back_project(depth_, camera.intrinsics, H_CF);
-    sampler_.sample(rng_, cloud_);
-    return cloud_;
+    if constexpr (!requires { env_.last_depth_m(); }) {
+      throw ExperimentError("pointcloud_bc needs depth images: this environment renders none (the simulator's does)");
+    } else {
+      const env::CameraInfo camera = env_.camera();
+      const std::vector<float>& depth = env_.last_depth_m();
+      const auto w = camera.intrinsics.width_px, h = camera.intrinsics.height_px;
+      if (static_cast<long>(depth.size()) != static_cast<long>(w) * h)
+        throw ExperimentError("the depth image holds " + std::to_string(depth.size()) + " values for a " + std::to_string(w) + " x " + std::to_string(h) + " camera");
+      depth_ = Eigen::Map<const bc::DepthImage>(depth.data(), h, w);
+      Eigen::Isometry3d H_CF = env_.robot_base_pose().inverse() * camera.H_CW;  // camera to the robot base frame
+      H_CF.pretranslate(-offset_m);
+      sampler_.back_project(depth_, camera.intrinsics, H_CF);
+      sampler_.sample(rng_, cloud_);
+      return cloud_;
+    }
   }
 
  private:

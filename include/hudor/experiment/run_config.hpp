@@ -129,6 +129,9 @@ struct RunConfig {
   /// Environments played in parallel (hudor-train --envs; experiment/training.hpp's rounds): N
   /// episodes a round from the same policy, learnt from in episode order. 1: one after another.
   int envs = 1;
+  /// Where the run's episodes are played: "sim" (the task's MuJoCo scene) or "ros" (a robot through
+  /// the ROS bridge, judged by its operator); a resume must play where the run started.
+  std::string environment = "sim";
   std::string demo_hash;      ///< demonstration_hash of the demonstration (empty in version 1 files)
   std::string task_hash;      ///< file_hash of the task description
   std::string robot_hash;     ///< file_hash of the robot's URDF
@@ -142,7 +145,7 @@ struct RunConfig {
             {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"actor_smoothness", actor_smoothness},
             {"exploration_noise", exploration_noise_name(shared_exploration)}, {"validate_every", validate_every},
             {"validate_episodes", validate_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
-            {"grid_size", grid_size}, {"envs", envs}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
+            {"grid_size", grid_size}, {"envs", envs}, {"environment", environment}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
             {"demo_dir", demo_dir}};
   }
   /// Writes path atomically (a kill leaves the old file or the new one).
@@ -195,6 +198,9 @@ struct RunConfig {
       c.envs = j.value("envs", 1);  // absent in earlier runs: one environment
       if (c.envs < 1 || c.envs > SizeBounds::envs)
         throw ExperimentError(path.string() + ": field 'envs' = " + std::to_string(c.envs) + " is not in [1, " + std::to_string(SizeBounds::envs) + "]");
+      c.environment = j.value("environment", std::string("sim"));  // absent in runs from before the robot apps: the simulator
+      if (c.environment != "sim" && c.environment != "ros")
+        throw ExperimentError(path.string() + ": field 'environment' = '" + c.environment + "' is not sim or ros");
       if (c.version >= 2) {
         c.demo_hash = field(j, "demo_hash").get<std::string>();
         c.task_hash = field(j, "task_hash").get<std::string>();
