@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include <geometry_msgs/PoseArray.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
@@ -45,6 +46,7 @@ using JointStateMessage = sensor_msgs::JointState_<RosAllocator<void>>;
 using ImageMessage = sensor_msgs::Image_<RosAllocator<void>>;
 using CameraInfoMessage = sensor_msgs::CameraInfo_<RosAllocator<void>>;
 using PoseArrayMessage = geometry_msgs::PoseArray_<RosAllocator<void>>;
+using PoseStampedMessage = geometry_msgs::PoseStamped_<RosAllocator<void>>;
 using StringMessage = std_msgs::String_<RosAllocator<void>>;
 
 }  // namespace hudor::ros
