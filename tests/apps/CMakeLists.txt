@@ -106,6 +106,23 @@ function(hudor_add_app_tests)
       endforeach()
     endif()
   endif()
+  # The real-robot workflow through the apps against hudor-sim-robot on a ROS master on loopback
+  # (tests/ros/test_workflow.cpp), on the hudor_demo fixture's demonstration. The simulator runs in
+  # real time beside the apps: two processors each, so that nothing else loads the machine meanwhile.
+  if(TARGET hudor-sim-robot AND TARGET hudor-train AND TARGET hudor-eval AND TARGET hudor-make-demo AND TARGET hudor-replay
+     AND TARGET hudor_test_ros_fake_robot)
+    find_package(Catch2 2.13 REQUIRED)
+    include(Catch)
+    find_package(nlohmann_json 3 REQUIRED)
+    hudor_add_test(hudor_ros_workflow_tests SOURCES ${PROJECT_SOURCE_DIR}/tests/ros/test_workflow.cpp
+      LIBS hudor::ros nlohmann_json::nlohmann_json
+      DEFINITIONS HUDOR_ROSMASTER="${HUDOR_ROSMASTER}" HUDOR_FAKE_ROBOT="$<TARGET_FILE:hudor_test_ros_fake_robot>"
+                  HUDOR_SIM_ROBOT_EXE="$<TARGET_FILE:hudor-sim-robot>" HUDOR_TRAIN_EXE="$<TARGET_FILE:hudor-train>"
+                  HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>" HUDOR_FIXTURE_DEMO="${PROJECT_BINARY_DIR}/test_fixtures/paper_sliding_demo"
+      PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 600 PROCESSORS 2)
+    target_include_directories(hudor_ros_workflow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros ${PROJECT_SOURCE_DIR}/tests/apps)
+    add_dependencies(hudor_ros_workflow_tests hudor-sim-robot hudor-train hudor-eval hudor-make-demo hudor_test_ros_fake_robot)
+  endif()
 endfunction()
 find_package(nlohmann_json 3 QUIET)
 if(nlohmann_json_FOUND)
