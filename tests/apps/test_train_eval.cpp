@@ -402,6 +402,12 @@ TEST_CASE("hudor-train and hudor-eval refuse bad arguments with one line naming 
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods hudor", "--runs", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --configs -3", "--configs", 2},
       {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --area-scale nan", "--area-scale", 2},
+      // --env: sim or ros; the robot is one environment, and its options are for it only.
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --env mars", "--env 'mars'", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --env ros --envs 2", "--env ros", 2},
+      {quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(scratch) + " --out " + quoted(scratch / "x") + " --calibration c.json", "--calibration", 2},
+      {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --methods replay --operator topic", "--operator", 2},
+      {quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(scratch) + " --env ros --methods pointcloud_bc --runs " + quoted(scratch), "pointcloud_bc", 2},
   };
   for (const Case& c : cases) {
     const Run r = run(c.command, scratch);
