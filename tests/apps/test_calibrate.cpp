@@ -57,3 +57,39 @@ TEST_CASE("hudor-calibrate writes the calibration from a capture folder, refuses
   CHECK(r.exit_code == ExitStatus::usage);
   CHECK(r.err.find("--capture") != std::string::npos);
 }
+
+TEST_CASE("hudor-calibrate refuses --live with --capture, the options of --live without it, a bad --start, and without a ROS master leaves no --save folder",
+          "[apps][calibrate]") {
+  const fs::path scratch = apps::scratch_dir("calibrate_live");
+  const std::string exe = apps::quoted(HUDOR_CALIBRATE_EXE);
+  const std::string out = " --out " + apps::quoted(scratch / "calibration.json");
+  apps::Run r = apps::run(exe + " --live --capture " + apps::quoted(scratch) + out, scratch);
+  CHECK(r.exit_code == ExitStatus::usage);
+  CHECK(r.err.find("give one of --capture DIR (a capture folder) and --live") != std::string::npos);
+  r = apps::run(exe + " --capture " + apps::quoted(scratch) + " --poses 6" + out, scratch);
+  CHECK(r.exit_code == ExitStatus::usage);
+  CHECK(r.err.find("--poses is an option of --live") != std::string::npos);
+  const std::string save = " --save " + apps::quoted(scratch / "capture");
+#if HUDOR_CALIBRATE_WITH_ROS
+  r = apps::run(exe + " --live" + save + out + " --start 0.1,nan,3", scratch);
+  CHECK(r.exit_code == ExitStatus::usage);
+  CHECK(r.err.find("--start '0.1,nan,3': 'nan' is not a finite number (rad)") != std::string::npos);
+  r = apps::run(exe + " --live" + save + out + " --poses 2", scratch);
+  CHECK(r.exit_code == ExitStatus::usage);
+  CHECK(r.err.find("--poses") != std::string::npos);
+  // A master nobody serves: the error names it, and neither --save nor --out is left behind.
+  r = apps::run("ROS_MASTER_URI=http://127.0.0.1:9 " + exe + " --live" + save + out, scratch);
+  CHECK(r.exit_code == ExitStatus::error);
+  CHECK(r.err.find("no ROS master at http://127.0.0.1:9") != std::string::npos);
+  CHECK_FALSE(fs::exists(scratch / "capture"));
+  CHECK_FALSE(fs::exists(scratch / "calibration.json"));
+  for (const auto& entry : fs::directory_iterator(scratch)) {  // no staging folder either
+    const std::string name = entry.path().filename().string();
+    CHECK((name == "stdout.txt" || name == "stderr.txt"));
+  }
+#else
+  r = apps::run(exe + " --live" + save + out, scratch);
+  CHECK(r.exit_code == ExitStatus::usage);
+  CHECK(r.err.find("this build has no ROS bridge") != std::string::npos);
+#endif
+}

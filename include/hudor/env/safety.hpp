@@ -238,7 +238,7 @@ class SafetyLayer {
   /// places the objects (the robot is already home).
   RobotObservation<Robot> reset(const ResetState<Robot>& state) {
     check_home(state.q_home);
-    if constexpr (!ResetsInstantly<Env>) move_home(state.q_home);
+    if constexpr (!ResetsInstantly<Env>) move_to(state.q_home, k_reset_velocity_fraction, "SafetyLayer::reset", "the motion home");
     RobotObservation<Robot> obs = env_.reset(state);
     hold_target_ = obs.q;
     return obs;
@@ -265,6 +265,34 @@ class SafetyLayer {
     return report_;
   }
 
+  /// Moves the robot from its measured configuration (within the limits) to q on a straight line in joint space at
+  /// velocity_fraction (0, 1] of the limits' velocities, every step through send_joint_targets (the
+  /// watchdog included). A refused step stops the motion there and throws SafetyError
+  /// "<who>: step k of n of <motion> was ..."; so does a measured configuration that is not finite.
+  /// Returns with q commanded for the last period (the robot may still be settling).
+  void move_to(const Configuration<Robot>& q, double velocity_fraction, std::string_view who, std::string_view motion) {
+    if (!(velocity_fraction > 0.0 && velocity_fraction <= 1.0))
+      throw SafetyError(std::string(who) + ": the velocity fraction " + std::to_string(velocity_fraction) + " is not in (0, 1]");
+    // From the measured configuration, each joint brought within its limits: a joint the load has
+    // pushed a little past one (a finger sagging under gravity) starts from the limit, so that no
+    // command of the motion leaves the limits. The commands are checked as any other.
+    const Configuration<Robot> start = env_.observe().q.cwiseMax(limits_.lower).cwiseMin(limits_.upper);
+    hold_target_ = start;
+    const Configuration<Robot> delta = q - start;
+    const Configuration<Robot> max_step = velocity_fraction * limits_.max_velocity * limits_.control_period_s;
+    const double ratio = delta.cwiseAbs().cwiseQuotient(max_step).maxCoeff();
+    if (!std::isfinite(ratio))
+      throw SafetyError(std::string(who) + ": the measured configuration or the target is not finite; the robot cannot be moved");
+    const long periods = std::max(1L, static_cast<long>(std::ceil(ratio)));
+    for (long k = 1; k <= periods; ++k) {
+      const Configuration<Robot> target = k == periods ? q : Configuration<Robot>(start + delta * (static_cast<double>(k) / static_cast<double>(periods)));
+      const Report& report = send_joint_targets(target);
+      if (report.refused())
+        throw SafetyError(std::string(who) + ": step " + std::to_string(k) + " of " + std::to_string(periods) + " of " + std::string(motion) +
+                          " was " + report.describe());
+    }
+  }
+
   [[nodiscard]] RobotObservation<Robot> observe() { return env_.observe(); }
   [[nodiscard]] decltype(auto) camera_frame() { return env_.camera_frame(); }
   [[nodiscard]] CameraInfo camera() const { return env_.camera(); }
@@ -289,24 +317,6 @@ class SafetyLayer {
     Report report;
     check_command(strict, q_home, q_home, report);  // from itself: no velocity term
     if (report.refused()) throw SafetyError("SafetyLayer::reset: q_home is " + report.describe());
-  }
-
-  void move_home(const Configuration<Robot>& q_home) {
-    const Configuration<Robot> start = env_.observe().q;
-    hold_target_ = start;
-    const Configuration<Robot> delta = q_home - start;
-    const Configuration<Robot> max_step = k_reset_velocity_fraction * limits_.max_velocity * limits_.control_period_s;
-    const double ratio = delta.cwiseAbs().cwiseQuotient(max_step).maxCoeff();
-    if (!std::isfinite(ratio))
-      throw SafetyError("SafetyLayer::reset: the measured configuration is not finite; the robot cannot be moved home");
-    const long periods = std::max(1L, static_cast<long>(std::ceil(ratio)));
-    for (long k = 1; k <= periods; ++k) {
-      const Configuration<Robot> target = k == periods ? q_home : Configuration<Robot>(start + delta * (static_cast<double>(k) / static_cast<double>(periods)));
-      const Report& report = send_joint_targets(target);
-      if (report.refused())
-        throw SafetyError("SafetyLayer::reset: step " + std::to_string(k) + " of " + std::to_string(periods) + " of the motion home was " +
-                          report.describe());
-    }
   }
 
   Env& env_;
