@@ -140,8 +140,10 @@ class RosOperator final : public env::OperatorChannel {
     StringMessage m;
     m.data = to_ros_string(request.dump());
     request_pub_.publish(m);
-    std::cerr << "hudor: asked the operator on " << topics_.request << ": " << request["text"].get<std::string>() << " (on " << topics_.reply
-              << ", within " << timeout_s_ << " s)" << std::endl;
+    std::ostringstream line;  // its own stream: the caller's std::cerr may be set to a precision of its own
+    line << "hudor: asked the operator on " << topics_.request << ": " << request["text"].get<std::string>() << " (on " << topics_.reply
+         << ", within " << timeout_s_ << " s)\n";
+    std::cerr << line.str() << std::flush;
     return id;
   }
 
