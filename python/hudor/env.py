@@ -94,15 +94,16 @@ class TaskEnv:
 
     metadata = {"render_modes": ["rgb_array"]}
 
-    def __init__(self, demo, task="", reward="hudor", offset=True, area_scale=1.0, grid_size=50, tasks_dir=None, robot_urdf=None,
+    def __init__(self, demo, task="", reward="hudor", offset=True, area_scale=1.0, grid_size=None, tasks_dir=None, robot_urdf=None,
                  environment="sim", render_mode=None):
         if environment != "sim":
             raise ValueError(f"TaskEnv: environment '{environment}': this hudor has the simulated environment ('sim') only")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"TaskEnv: render_mode '{render_mode}', expected None or 'rgb_array'")
         _require_sim()
+        grid = {} if grid_size is None else {"grid_size": grid_size}  # None: the library's default (tracking::k_default_grid_size)
         self._session = _native.SimSession(os.fspath(demo), os.fspath(tasks_dir or DATA / "tasks"), os.fspath(robot_urdf or DATA / "jaco_allegro.urdf"),
-                                           task, grid_size, 0, reward)
+                                           task=task, start_seed=0, reward=reward, **grid)
         self.render_mode = render_mode
         self.offset = bool(offset)
         self.area_scale = float(area_scale)

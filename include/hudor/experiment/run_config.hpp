@@ -24,6 +24,7 @@
 #include "hudor/policy/residual_policy.hpp"
 #include "hudor/retarget/demonstration.hpp"
 #include "hudor/sim/task_description.hpp"
+#include "hudor/tracking/point_tracks.hpp"
 
 namespace hudor::experiment {
 
@@ -125,7 +126,7 @@ struct RunConfig {
   int validate_episodes = 10;
   bool spatial_offset = true; ///< targets shifted by the detected object's offset from the demonstration's
   bool fixed_start = false;   ///< train from the demonstration's own object start only
-  int grid_size = 50;
+  int grid_size = tracking::k_default_grid_size;
   /// Environments played in parallel (hudor-train --envs; experiment/training.hpp's rounds): N
   /// episodes a round from the same policy, learnt from in episode order. 1: one after another.
   int envs = 1;

@@ -19,7 +19,7 @@ namespace hudor::experiment {
   options.tasks_dir = args.text("--tasks", (source_dir / "tasks").string());
   options.robot_urdf = args.text("--robot", (source_dir / "robots" / "jaco_allegro.urdf").string());
   options.scene_dir = scratch_dir / "scene";
-  options.grid_size = args.integer("--grid", 50, 2, SizeBounds::grid);
+  options.grid_size = args.integer("--grid", options.grid_size, 2, SizeBounds::grid);
   return options;
 }
 

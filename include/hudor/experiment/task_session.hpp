@@ -50,7 +50,7 @@ struct TaskSessionOptions {
   std::filesystem::path robot_urdf;  ///< robots/jaco_allegro.urdf (the simulator's robot; the run's identity)
   std::filesystem::path scene_dir;   ///< the simulator's compiled scene goes here (sim_session.hpp)
   std::string task;                  ///< empty: the demonstration's own
-  int grid_size = 50;                ///< query grid of the object tracker
+  int grid_size = tracking::k_default_grid_size;  ///< query grid of the object tracker
   std::uint64_t start_seed = 0;      ///< draws the demonstration's object start when simulation.json records none
   bool colour_table = true;          ///< the trackers' MaskGuidedOptions::colour_table (false: the reference masks)
   bool render_depth = false;         ///< the camera's depth too (the point-cloud policy; sim_session.hpp)

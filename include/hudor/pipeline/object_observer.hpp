@@ -26,7 +26,7 @@ namespace hudor::pipeline {
 /// How the object is found and followed.
 struct ObjectObserverOptions {
   tracking::HsvRange mask_hsv;  ///< the colour-mask prompt of the first frame
-  int grid_size = 50;           ///< query grid (grid_query_points): the reference uses 50 to 100
+  int grid_size = tracking::k_default_grid_size;  ///< query grid (grid_query_points)
   int min_mask_pixels = 50;     ///< a smaller first-frame mask means the object was not found
   /// The points of the observation's motion, the rewards' selection (RewardSettings::points).
   reward::PointSelection points{};

@@ -55,7 +55,7 @@ struct MaskGuidedOptions {
   double min_visible_fraction = 1.0 / 3.0;
   int min_mask_pixels = 30;       ///< fewest mask pixels for the mask to say where the object is
   double min_spread_px = 6.0;     ///< thinner inner point sets give a translation, not a similarity
-  int restart_grid = 50;          ///< query grid of a restart (grid_query_points)
+  int restart_grid = k_default_grid_size;  ///< query grid of a restart (grid_query_points)
   /// A restart's points lie at least this far inside the visible mask (its texture's holes
   /// closed): points at the hand's edge are dragged along by the moving hand.
   int edge_margin_px = 5;

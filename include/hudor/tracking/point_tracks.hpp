@@ -9,6 +9,10 @@
 
 namespace hudor::tracking {
 
+/// The query grid's side (grid_query_points: grid_size^2 lattice points, those on the mask kept)
+/// wherever a tracker starts or restarts by default: the reference uses 50 to 100.
+inline constexpr int k_default_grid_size = 50;
+
 // visible(t, n): row t is frame t, contiguous in memory like the positions of frame t, so a pass
 // over one frame reads both streams sequentially.
 using VisibilityMask = Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
