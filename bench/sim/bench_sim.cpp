@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "hudor/experiment/human_demo.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/experiment/training.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/robots/hand_traits.hpp"
 
@@ -92,7 +92,7 @@ void training_episode(benchmark::State& state, const std::string& name, bool ref
   const auto description = hudor::sim::load_task_description(k_source / "tasks" / (name + ".json"));
   if (!std::filesystem::exists(demo / "simulation.json")) {
     std::filesystem::remove_all(demo);
-    static_cast<void>(ex::make_human_demonstration<Robot>(description, k_source / "robots" / "jaco_allegro.urdf", demo, 0));
+    static_cast<void>(hudor::sim::make_human_demonstration<Robot>(description, k_source / "robots" / "jaco_allegro.urdf", demo, 0));
   }
   ex::TaskSessionOptions options;
   options.demo_dir = demo;

@@ -50,9 +50,18 @@
 #include "hudor/experiment/ros_session.hpp"
 #endif
 
+// The robot the app is built for: the JACO + Allegro; a test builds it for another model too
+// (HUDOR_APP_ROBOT, declared in HUDOR_APP_ROBOT_HEADER: tests/apps/CMakeLists.txt's gripper builds).
+#ifdef HUDOR_APP_ROBOT
+#include HUDOR_APP_ROBOT_HEADER
+#else
+#define HUDOR_APP_ROBOT hudor::robots::JacoAllegro
+#endif
+
 namespace {
 
-using Robot = hudor::robots::JacoAllegro;
+using Robot = HUDOR_APP_ROBOT;
+
 namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =

@@ -31,9 +31,18 @@
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/robots/hand_traits.hpp"
 
+// The robot the app is built for: the JACO + Allegro; a test builds it for another model too
+// (HUDOR_APP_ROBOT, declared in HUDOR_APP_ROBOT_HEADER: tests/apps/CMakeLists.txt's gripper builds).
+#ifdef HUDOR_APP_ROBOT
+#include HUDOR_APP_ROBOT_HEADER
+#else
+#define HUDOR_APP_ROBOT hudor::robots::JacoAllegro
+#endif
+
 namespace {
 
-using Robot = hudor::robots::JacoAllegro;
+using Robot = HUDOR_APP_ROBOT;
+
 namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
@@ -66,7 +75,7 @@ int run(int argc, char** argv) {
   session_options.task = args.text("--task", "");
   auto session = ex::make_sim_session<Robot>(session_options);
   const std::string unit = session.description().success_unit;
-  const std::vector<int> axes = ex::explored_axes<Robot::num_tips>(Eigen::Matrix<double, 3 * Robot::num_tips, 1>(session.description().exploration_mask));
+  const std::vector<int> axes = ex::explored_axes<Robot::num_tips>(session.exploration_mask());
 
   const ex::GapReport report = ex::run_gap_diagnostic(session, options, [&](int done, int total, const ex::GapCorrection& c) {
     if (json) return;

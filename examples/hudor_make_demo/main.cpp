@@ -18,14 +18,14 @@
 
 #include "hudor/core/files.hpp"
 #include "hudor/core/app_main.hpp"
-#include "hudor/experiment/error.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/error.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor/robots/hand_traits.hpp"
 
 namespace {
 
-namespace ex = hudor::experiment;
+namespace sim = hudor::sim;
 
 constexpr const char* k_usage =
     "usage: hudor-make-demo --task bread_picking|card_sliding|music_box_opening|paper_sliding --out DIR [--seed S]"
@@ -35,7 +35,7 @@ int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv, {"--task", "--out", "--seed", "--headset", "--depth-bias-mm", "--tasks", "--robot"}, {"--force"});
   const std::string task = args.choice("--task", args.required("--task"), {std::begin(hudor::sim::k_task_names), std::end(hudor::sim::k_task_names)});
   const std::filesystem::path out = args.required("--out");
-  ex::HumanDemoOptions demo_options;
+  sim::HumanDemoOptions demo_options;
   demo_options.seed = args.unsigned_integer("--seed", 0);
   if (args.choice("--headset", "manipulation", {"manipulation", "constant"}) == "constant") demo_options.headset = hudor::sim::HeadsetModel::constant();
   demo_options.headset.depth_bias_m =
@@ -45,14 +45,14 @@ int run(int argc, char** argv) {
   const std::filesystem::path task_file = tasks_dir / (task + ".json");
 
   const auto description = hudor::sim::load_task_description(task_file);
-  hudor::check_input_file<ex::ExperimentError>(robot);
+  hudor::check_input_file<sim::SimError>(robot);
   // --out is replaced whole: it may not hold what this command reads.
-  hudor::check_output_not_input<ex::ExperimentError>(out, "--out", task_file, "the task file", true);
-  hudor::check_output_not_input<ex::ExperimentError>(out, "--out", robot, "--robot", true);
+  hudor::check_output_not_input<sim::SimError>(out, "--out", task_file, "the task file", true);
+  hudor::check_output_not_input<sim::SimError>(out, "--out", robot, "--robot", true);
   hudor::StagedDirectory staged(out, args.has("--force"), "--out");  // locked against a second writer until the end
-  const auto run = ex::make_human_demonstration<hudor::robots::JacoAllegro>(description, robot, staged.path(), demo_options);
+  const auto run = sim::make_human_demonstration<hudor::robots::JacoAllegro>(description, robot, staged.path(), demo_options);
   if (!std::isfinite(run.result.measure))
-    throw ex::ExperimentError(out.string() + ": the demonstration's measure is " + std::to_string(run.result.measure));
+    throw sim::SimError(out.string() + ": the demonstration's measure is " + std::to_string(run.result.measure));
   staged.commit();
   std::cout << nlohmann::json{{"task", task}, {"success", run.result.success}, {"measure", run.result.measure}}.dump() << "\n";
   return hudor::ExitStatus::ok;

@@ -38,8 +38,12 @@ function(hudor_add_app_tests)
     find_package(Catch2 2.13 REQUIRED)
     include(Catch)
     find_package(nlohmann_json 3 REQUIRED)
+    set(calibrate_with_ros 0)  # hudor-calibrate --live (examples/hudor_calibrate/CMakeLists.txt)
+    if(TARGET hudor::ros)
+      set(calibrate_with_ros 1)
+    endif()
     hudor_add_test(hudor_test_calibrate SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_calibrate.cpp LIBS hudor::vision nlohmann_json::nlohmann_json
-      DEFINITIONS HUDOR_CALIBRATE_EXE="$<TARGET_FILE:hudor-calibrate>")
+      DEFINITIONS HUDOR_CALIBRATE_EXE="$<TARGET_FILE:hudor-calibrate>" HUDOR_CALIBRATE_WITH_ROS=${calibrate_with_ros})
     target_include_directories(hudor_test_calibrate PRIVATE ${PROJECT_SOURCE_DIR}/tests/retarget)
     add_dependencies(hudor_test_calibrate hudor-calibrate)
   endif()
@@ -106,11 +110,29 @@ function(hudor_add_app_tests)
       endforeach()
     endif()
   endif()
+  # hudor-gap's and hudor-eval's mains built for the JACO2 with its three-finger gripper (3 tips where
+  # the human has 4; HUDOR_APP_ROBOT in the mains): a human-size/robot-size mix-up in them fails to
+  # compile, and the gripper's hudor-eval replays the fixture's demonstration.
+  if(TARGET hudor-gap AND TARGET hudor-eval AND EXISTS ${PROJECT_SOURCE_DIR}/include/hudor/robots/kinova_j2n6s300_gripper.hpp)
+    foreach(app hudor_gap hudor_eval)
+      string(REPLACE "_" "-" target ${app})
+      add_executable(${app}_gripper ${PROJECT_SOURCE_DIR}/examples/${app}/main.cpp)
+      get_target_property(libs ${target} LINK_LIBRARIES)
+      get_target_property(defs ${target} COMPILE_DEFINITIONS)
+      target_link_libraries(${app}_gripper PRIVATE ${libs})
+      target_compile_definitions(${app}_gripper PRIVATE ${defs} HUDOR_APP_ROBOT=hudor::robots::KinovaJ2n6s300Gripper
+                                 HUDOR_APP_ROBOT_HEADER="hudor/robots/kinova_j2n6s300_gripper.hpp")
+    endforeach()
+    add_test(NAME apps.hudor_eval_gripper_replays
+             COMMAND hudor_eval_gripper --demo ${PROJECT_BINARY_DIR}/test_fixtures/paper_sliding_demo --methods replay --configs 1 --json
+                     --robot ${PROJECT_SOURCE_DIR}/robots/kinova_j2n6s300_gripper.urdf)
+    set_tests_properties(apps.hudor_eval_gripper_replays PROPERTIES FIXTURES_REQUIRED hudor_demo PASS_REGULAR_EXPRESSION "\"method\": *\"replay\"")
+  endif()
   # The real-robot workflow through the apps against hudor-sim-robot on a ROS master on loopback
   # (tests/ros/test_workflow.cpp), on the hudor_demo fixture's demonstration. The simulator runs in
   # real time beside the apps: two processors each, so that nothing else loads the machine meanwhile.
   if(TARGET hudor-sim-robot AND TARGET hudor-train AND TARGET hudor-eval AND TARGET hudor-make-demo AND TARGET hudor-replay
-     AND TARGET hudor_test_ros_fake_robot)
+     AND TARGET hudor-calibrate AND TARGET hudor-record-demo AND TARGET hudor-retarget AND TARGET hudor_test_ros_fake_robot)
     find_package(Catch2 2.13 REQUIRED)
     include(Catch)
     find_package(nlohmann_json 3 REQUIRED)
@@ -119,9 +141,12 @@ function(hudor_add_app_tests)
       DEFINITIONS HUDOR_ROSMASTER="${HUDOR_ROSMASTER}" HUDOR_FAKE_ROBOT="$<TARGET_FILE:hudor_test_ros_fake_robot>"
                   HUDOR_SIM_ROBOT_EXE="$<TARGET_FILE:hudor-sim-robot>" HUDOR_TRAIN_EXE="$<TARGET_FILE:hudor-train>"
                   HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>" HUDOR_FIXTURE_DEMO="${PROJECT_BINARY_DIR}/test_fixtures/paper_sliding_demo"
+                  HUDOR_CALIBRATE_EXE="$<TARGET_FILE:hudor-calibrate>" HUDOR_RECORD_DEMO_EXE="$<TARGET_FILE:hudor-record-demo>"
+                  HUDOR_RETARGET_EXE="$<TARGET_FILE:hudor-retarget>"
       PROPERTIES FIXTURES_REQUIRED hudor_demo TIMEOUT 600 PROCESSORS 2)
     target_include_directories(hudor_ros_workflow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros ${PROJECT_SOURCE_DIR}/tests/apps)
-    add_dependencies(hudor_ros_workflow_tests hudor-sim-robot hudor-train hudor-eval hudor-make-demo hudor_test_ros_fake_robot)
+    add_dependencies(hudor_ros_workflow_tests hudor-sim-robot hudor-train hudor-eval hudor-make-demo hudor-calibrate hudor-record-demo hudor-retarget
+                     hudor_test_ros_fake_robot)
   endif()
 endfunction()
 find_package(nlohmann_json 3 QUIET)

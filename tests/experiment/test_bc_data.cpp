@@ -9,12 +9,13 @@
 #include <filesystem>
 
 #include "hudor/experiment/bc_training.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/robots/hand_traits.hpp"
 #include "hudor/robots/jaco_allegro.hpp"
 #include "hudor_test_support.hpp"
 
 namespace ex = hudor::experiment;
+namespace sim = hudor::sim;
 using Robot = hudor::robots::JacoAllegro;
 using hudor::TipPositions;
 
@@ -23,7 +24,7 @@ namespace {
 std::filesystem::path demo(const std::filesystem::path& scratch, std::uint64_t seed) {
   const std::filesystem::path dir = scratch / ("demo" + std::to_string(seed));
   const auto description = hudor::sim::load_task_description(hudor::test::source_dir() / "tasks" / "paper_sliding.json");
-  static_cast<void>(ex::make_human_demonstration<Robot>(description, hudor::test::source_dir() / "robots" / "jaco_allegro.urdf", dir, seed));
+  static_cast<void>(sim::make_human_demonstration<Robot>(description, hudor::test::source_dir() / "robots" / "jaco_allegro.urdf", dir, seed));
   return dir;
 }
 

@@ -27,13 +27,14 @@
 #include <string>
 
 #include "hudor/experiment/gap_diagnostic.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/experiment/start_sets.hpp"
 #include "hudor/sim/scene.hpp"
 #include "../sim/task_scene.hpp"
 
 namespace ex = hudor::experiment;
+namespace sim = hudor::sim;
 using hudor::test::JacoAllegro;
 
 namespace {
@@ -61,10 +62,10 @@ MeasuredOutcome measure(const PinnedOutcome& pinned, bool reference) {
   hudor::sim::SceneOptions scene;
   if (reference) scene.integrator = hudor::sim::SceneOptions::Integrator::implicit;
   const auto description = hudor::test::description(task);
-  ex::HumanDemoOptions demo_options;
+  sim::HumanDemoOptions demo_options;
   demo_options.scene = scene;
   demo_options.headset = hudor::sim::HeadsetModel::constant();  // the constant gap the pinned corrections close
-  const auto demo = ex::make_human_demonstration<JacoAllegro>(description, hudor::test::source_dir() / "robots" / "jaco_allegro.urdf",
+  const auto demo = sim::make_human_demonstration<JacoAllegro>(description, hudor::test::source_dir() / "robots" / "jaco_allegro.urdf",
                                                               dir / "demo", demo_options);
   MeasuredOutcome out;
   out.human = demo.result.measure;

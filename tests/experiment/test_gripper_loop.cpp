@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "hudor/experiment/evaluation.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/experiment/training.hpp"
 #include "hudor/robots/hand_traits.hpp"
@@ -24,6 +24,7 @@ namespace {
 using Gripper = hudor::robots::KinovaJ2n6s300Gripper;
 namespace fs = std::filesystem;
 namespace ex = hudor::experiment;
+namespace sim = hudor::sim;
 namespace pl = hudor::pipeline;
 namespace rt = hudor::retarget;
 
@@ -44,7 +45,7 @@ GripperRun& gripper_run() {
     const fs::path source = hudor::test::source_dir();
     const fs::path urdf = source / "robots" / "kinova_j2n6s300_gripper.urdf";
     const auto description = hudor::sim::load_task_description(source / "tasks" / "paper_sliding.json");
-    const auto demo = ex::make_human_demonstration<Gripper>(description, urdf, r.dir / "demo", 0);
+    const auto demo = sim::make_human_demonstration<Gripper>(description, urdf, r.dir / "demo", 0);
     CHECK(demo.result.success);  // the human slides the paper
     r.options.demo_dir = r.dir / "demo";
     r.options.tasks_dir = source / "tasks";
@@ -61,7 +62,7 @@ GripperRun& gripper_run() {
 TEST_CASE("the gripper's replay targets are the human's thumb, index and middle fingertips, its mask the task's on them") {
   ex::SimTaskSession<Gripper>& s = *gripper_run().session;
   const rt::Demonstration& demo = s.demonstration();
-  const rt::AlignedDemonstration aligned = ex::align_for_replay(demo, demo.calibration, s.description().control_rate_hz);
+  const rt::AlignedDemonstration aligned = ex::replay_targets<Gripper>(demo, demo.calibration, s.description().control_rate_hz).aligned;
   REQUIRE(static_cast<int>(s.replay_targets().size()) == aligned.size());
   for (int k = 0; k < aligned.size(); ++k) {
     const Eigen::Matrix<double, 12, 1> human = aligned.fingertip_m.col(k);

@@ -1,6 +1,6 @@
 // The experiment stage on the simulated tasks: the scripted human's demonstrations (every task
-// succeeds, the headset's errors), the open-loop replay of their retargeted trajectories, and the
-// gap diagnostic's grid.
+// succeeds, the headset's errors), the session's open-loop replay of them, and the gap diagnostic's
+// grid.
 #include <catch2/catch.hpp>
 
 #include <fstream>
@@ -11,8 +11,8 @@
 
 #include "hudor/env/safety.hpp"
 #include "hudor/experiment/gap_diagnostic.hpp"
-#include "hudor/experiment/human_demo.hpp"
-#include "hudor/experiment/replay_pipeline.hpp"
+#include "hudor/sim/human_demo.hpp"
+#include "hudor/experiment/sim_session.hpp"
 #include "hudor/retarget/damped_least_squares_ik.hpp"
 #include "hudor/retarget/demonstration.hpp"
 #include "../sim/task_scene.hpp"
@@ -26,10 +26,10 @@ namespace ex = hudor::experiment;
 
 TEST_CASE("the scripted human slides the paper to the right by the success threshold", "[sim][tasks][demo]") {
   TaskScene scene("paper_sliding");
-  ex::HumanDemoOptions options;
+  sim::HumanDemoOptions options;
   options.seed = 5;
   options.render = false;
-  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
   INFO("slid " << run.result.measure << " cm");
   CHECK(run.result.success);
   CHECK(run.result.measure >= scene.task->description().success_threshold);
@@ -40,10 +40,10 @@ namespace {
 
 sim::SuccessResult human_run(const std::string& name, std::uint64_t seed) {
   TaskScene scene(name);
-  ex::HumanDemoOptions options;
+  sim::HumanDemoOptions options;
   options.seed = seed;
   options.render = false;
-  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
   INFO(name << ": measure " << run.result.measure << " " << scene.task->description().success_unit);
   CHECK(run.result.measure >= scene.task->description().success_threshold);
   return run.result;
@@ -67,12 +67,12 @@ TEST_CASE("the scripted human opens the music box lid and it stays open", "[sim]
 
 TEST_CASE("a simulated demonstration loads in the project's format with errors of a real headset", "[sim][tasks][demo]") {
   TaskScene scene("paper_sliding");
-  ex::HumanDemoOptions options;
+  sim::HumanDemoOptions options;
   options.seed = 11;
-  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
   const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim" / "demo_paper_sliding";
   std::filesystem::remove_all(dir);
-  ex::write_human_demonstration(dir, run);
+  sim::write_human_demonstration(dir, run);
   const hudor::retarget::Demonstration demo = hudor::retarget::load_demonstration(dir);
   CHECK(demo.task == "paper_sliding");
   CHECK(demo.frames.size() == static_cast<int>(run.frames.size()));
@@ -104,16 +104,16 @@ TEST_CASE("a simulated demonstration loads in the project's format with errors o
 namespace {
 
 // A paper-sliding demonstration without video, with the given headset model.
-ex::HumanDemoRun paper_run(TaskScene& scene, const sim::HeadsetModel& headset, std::uint64_t seed) {
-  ex::HumanDemoOptions options;
+sim::HumanDemoRun paper_run(TaskScene& scene, const sim::HeadsetModel& headset, std::uint64_t seed) {
+  sim::HumanDemoOptions options;
   options.headset = headset;
   options.seed = seed;
   options.render = false;
-  return ex::run_human_demonstration(scene.env, *scene.task, options);
+  return sim::run_human_demonstration(scene.env, *scene.task, options);
 }
 
 // Each headset sample minus the true fingertip in the (true) headset frame: what the headset added.
-Eigen::Matrix<double, 12, Eigen::Dynamic> headset_error(const ex::HumanDemoRun& run, const Eigen::Isometry3d& H_OW) {
+Eigen::Matrix<double, 12, Eigen::Dynamic> headset_error(const sim::HumanDemoRun& run, const Eigen::Isometry3d& H_OW) {
   Eigen::Matrix<double, 12, Eigen::Dynamic> e(12, run.fingertips_world_true.cols());
   for (Eigen::Index k = 0; k < e.cols(); ++k)
     for (int f = 0; f < 4; ++f)
@@ -154,7 +154,7 @@ TEST_CASE("the headset's depth bias moves every fingertip estimate towards the h
   // 1.5 mm / sqrt(300 samples) = 0.09 mm; 0.5 mm allowed).
   const auto dir = hudor::test::binary_dir() / "test_scratch" / "sim" / "demo_depth_bias";
   std::filesystem::remove_all(dir);
-  ex::write_human_demonstration(dir, run_d);
+  sim::write_human_demonstration(dir, run_d);
   std::ifstream in(dir / "simulation.json");
   const nlohmann::json truth = nlohmann::json::parse(in);
   const auto depth = truth.at("fingertip_depth_bias_headset_m").get<std::vector<double>>();
@@ -241,10 +241,10 @@ TEST_CASE("a fingertip is in contact while its pad touches the table or an objec
 TEST_CASE("the headset's error is correlated in time and larger while a fingertip is occluded or in contact", "[sim][tasks][demo]") {
   // The card: the fingers go under the card (hidden from the headset) and pinch it (in contact).
   TaskScene scene("card_sliding");
-  ex::HumanDemoOptions options;
+  sim::HumanDemoOptions options;
   options.seed = 2;
   options.render = false;
-  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
   const Eigen::Index n = run.drift_headset_m.cols();
   REQUIRE(n == static_cast<Eigen::Index>(run.occluded.size()));
   REQUIRE(n > 300);
@@ -292,40 +292,38 @@ namespace {
 struct HumanAndReplay {
   sim::SuccessResult human;
   sim::SuccessResult replay;
-  long ik_failures = 0;
+  long ik_failures = 0;  // steps whose IK stopped before converging
   double min_link_table_clearance_m = std::numeric_limits<double>::infinity();  // the hand's links but the fingertips' bodies
 };
 
-// hudor-make-demo then hudor-replay, in memory (no video): the scripted human's run, and the open-loop
-// replay of its retargeted demonstration in a fresh scene from the same initial objects, observed
+// hudor-make-demo then hudor-replay: the scripted human's run written as a demonstration folder, and
+// the session's open-loop replay of it from the same initial objects, on the episode engine every
+// app plays (the per-step IK that keeps the hand's links off the table, the safety layer), judged
 // through replay_task (the task itself if null).
 HumanAndReplay human_then_replay(const std::string& name, std::uint64_t seed, const sim::SimTask* replay_task = nullptr) {
   TaskScene scene(name);
-  ex::HumanDemoOptions options;
-  options.seed = seed;
-  options.render = false;
-  const auto run = ex::run_human_demonstration(scene.env, *scene.task, options);
-  const sim::TaskDescription& d = scene.task->description();
-  auto replay_options = hudor::test::sim_options("replay_" + name);
-  replay_options.control_period_s = 1.0 / d.control_rate_hz;
-  SimEnv env(replay_options, scene.task->scene_content());
-  hudor::env::SafetyLayer safety(env, hudor::env::SafetyLimits<JacoAllegro>::from_model(env.control_period_s()));
-  const auto q_home = SimEnv::default_home_configuration();
-  const auto ik = ex::replay_ik<JacoAllegro>(env.robot_base_pose(), *scene.task, run.initial_objects);
-  const auto retargeted = ex::retarget_for_replay<JacoAllegro>(run.demonstration, run.demonstration.calibration, ik, q_home,
-                                                                d.control_rate_hz);
+  sim::HumanDemoOptions options;
+  options.seed = seed;  // rendered: the session tracks the human video
+  const auto run = sim::run_human_demonstration(scene.env, *scene.task, options);
+  const std::filesystem::path scratch = hudor::test::fresh_scratch_dir("replay_" + name);
+  sim::write_human_demonstration(scratch / "demo", run);
+  ex::TaskSessionOptions session_options;
+  session_options.demo_dir = scratch / "demo";
+  session_options.tasks_dir = hudor::test::source_dir() / "tasks";
+  session_options.robot_urdf = hudor::test::source_dir() / "robots" / "jaco_allegro.urdf";
+  session_options.scene_dir = scratch / "scene";
+  ex::TaskDefinition definition = ex::load_task_definition(session_options);
+  auto env = ex::make_sim_environment<JacoAllegro>(session_options, definition);
+  const sim::SimTask& judged = replay_task ? *replay_task : *definition.task;  // the task lives on the heap, moved into the session
+  ex::SimTaskSession<JacoAllegro> session(session_options, std::move(definition), std::move(env), sim::SimTaskJudge<JacoAllegro>(judged),
+                                          SimEnv::default_home_configuration());
+  const ex::Episode<JacoAllegro> replay = session.run(run.initial_objects, nullptr, hudor::pipeline::ResidualMode::replay, false, "replay");
+  CHECK(replay.rollout.refusals.empty());
   HumanAndReplay out;
   out.human = run.result;
-  std::vector<hudor::Configuration<JacoAllegro>> trajectory;
-  for (const auto& f : retargeted.frames) {
-    out.min_link_table_clearance_m = std::min(out.min_link_table_clearance_m, ik.clearance_m(f.q));
-    out.ik_failures += f.ik_status != hudor::retarget::IkStatus::converged || !f.velocity_ok;
-    trajectory.push_back(f.q);
-  }
-  const sim::SimTask& observer = replay_task ? *replay_task : *scene.task;
-  const ex::ReplayOutcome replay = ex::replay_open_loop(safety, observer, q_home, run.initial_objects, trajectory);
-  CHECK(replay.refusals.empty());
   out.replay = replay.result;
+  out.ik_failures = replay.rollout.ik_not_converged;
+  out.min_link_table_clearance_m = replay.rollout.min_clearance_m;
   return out;
 }
 

@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hudor/experiment/episode_message.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/experiment/training.hpp"
 #include "hudor/robots/hand_traits.hpp"
@@ -28,6 +28,7 @@ namespace {
 using Robot = hudor::robots::JacoAllegro;
 namespace fs = std::filesystem;
 namespace ex = hudor::experiment;
+namespace sim = hudor::sim;
 namespace pl = hudor::pipeline;
 
 struct Setup {
@@ -45,7 +46,7 @@ Setup& setup() {
     x.options.tasks_dir = source / "tasks";
     x.options.robot_urdf = source / "robots" / "jaco_allegro.urdf";
     const auto description = hudor::sim::load_task_description(x.options.tasks_dir / "paper_sliding.json");
-    static_cast<void>(ex::make_human_demonstration<Robot>(description, x.options.robot_urdf, x.dir / "demo", 0));
+    static_cast<void>(sim::make_human_demonstration<Robot>(description, x.options.robot_urdf, x.dir / "demo", 0));
     x.options.demo_dir = x.dir / "demo";
     x.options.scene_dir = x.dir / "scene_0";
     x.session = std::make_unique<ex::SimTaskSession<Robot>>(ex::make_sim_session<Robot>(x.options));

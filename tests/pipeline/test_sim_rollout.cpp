@@ -13,7 +13,7 @@
 #include <catch2/catch.hpp>
 
 #include "hudor/env/replay.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/human_demo.hpp"
 #include "hudor/experiment/evaluation.hpp"
 #include "hudor/experiment/sim_session.hpp"
 #include "hudor/pipeline/trainer.hpp"
@@ -35,7 +35,7 @@ namespace ex = hudor::experiment;
 ex::TaskSessionOptions demonstrated(const std::string& task, const fs::path& dir) {
   const fs::path source = hudor::test::source_dir();
   const auto description = sim::load_task_description(source / "tasks" / (task + ".json"));
-  static_cast<void>(ex::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
+  static_cast<void>(sim::make_human_demonstration<Robot>(description, source / "robots" / "jaco_allegro.urdf", dir / "demo", 0));
   ex::TaskSessionOptions o;
   o.demo_dir = dir / "demo";
   o.tasks_dir = source / "tasks";

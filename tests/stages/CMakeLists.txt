@@ -20,6 +20,9 @@ add_test(NAME stages.no_header_includes_a_later_stage
 add_test(NAME stages.the_check_fails_on_a_later_stage_include
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_stages.py ${check_stages} ${PROJECT_SOURCE_DIR})
 
+add_test(NAME stages.only_the_learning_apps_include_experiment
+         COMMAND ${CMAKE_COMMAND} -DEXAMPLES=${PROJECT_SOURCE_DIR}/examples -P ${CMAKE_CURRENT_SOURCE_DIR}/learning_apps.cmake)
+
 if(NOT nlohmann_json_FOUND)
   message(STATUS "hudor: no nlohmann-json: the headers-alone check is off (the file readers need it)")
   return()

@@ -143,13 +143,13 @@ class TaskSession {
     safety_ = std::make_unique<env::SafetyLayer<Env>>(*env_, safety_limits(*env_));
     // a_r: the demonstration aligned at the control rate, in the robot base frame (the rollout
     // solves the IK of each step itself).
-    retarget::check_fingertip_order<Robot>();
-    aligned_ = align_for_replay(demo_, demo_.calibration, description_.control_rate_hz);
+    retarget::DemonstrationTargets<Robot> targets = experiment::replay_targets<Robot>(demo_, demo_.calibration, description_.control_rate_hz);
+    aligned_ = std::move(targets.aligned);
+    targets_ = std::move(targets.trajectory.targets);
     if (aligned_.size() > description_.max_episode_steps)
       throw ExperimentError(options.demo_dir.string() + ": the demonstration has " + std::to_string(aligned_.size()) +
                      " control steps, more than the task's episode.max_steps = " + std::to_string(description_.max_episode_steps));
-    for (int k = 0; k < aligned_.size(); ++k) targets_.push_back(retarget::robot_tips_from_human<Robot>(aligned_.fingertip_m.col(k)));
-    const auto objects = load_initial_objects(options.demo_dir / "simulation.json");
+    const auto objects = load_initial_objects(options.demo_dir);
     if (objects) demo_objects_ = *objects;
     else {
       SplitMix64 rng(options.start_seed);

@@ -136,25 +136,10 @@ inline bool open_run_folder(const TrainingRequest& request) {
   return out;
 }
 
-namespace internal {
-
-/// A simulated demonstration's simulation.json, or nullopt for a recorded demonstration (no such
-/// file). Throws ExperimentError for a malformed file.
-[[nodiscard]] inline std::optional<nlohmann::json> simulation_truth(const std::filesystem::path& demo_dir) {
-  const std::filesystem::path file = demo_dir / "simulation.json";
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) return std::nullopt;
-  nlohmann::json j = nlohmann::json::parse(read_file<ExperimentError>(file), nullptr, false);
-  if (!j.is_object()) throw ExperimentError(file.string() + ": not a JSON object");
-  return j;
-}
-
-}  // namespace internal
-
 /// The human's own success measure from a simulated demonstration's simulation.json, or nullopt
 /// for a recorded demonstration (no such file). Throws ExperimentError for a malformed file.
 [[nodiscard]] inline std::optional<double> simulated_human_measure(const std::filesystem::path& demo_dir) {
-  const auto j = internal::simulation_truth(demo_dir);
+  const auto j = sim::simulation_truth(demo_dir);
   if (!j) return std::nullopt;
   if (!j->contains("measure") || !(*j)["measure"].is_number())
     throw ExperimentError((demo_dir / "simulation.json").string() + ": field 'measure' is missing or not a number");
@@ -165,7 +150,7 @@ namespace internal {
 /// recorded demonstration or one simulated before the seed was recorded. Throws ExperimentError
 /// for a seed that is not an unsigned integer.
 [[nodiscard]] inline std::optional<std::uint64_t> simulated_demo_seed(const std::filesystem::path& demo_dir) {
-  const auto j = internal::simulation_truth(demo_dir);
+  const auto j = sim::simulation_truth(demo_dir);
   if (!j || !j->contains("seed")) return std::nullopt;
   if (!(*j)["seed"].is_number_unsigned())
     throw ExperimentError((demo_dir / "simulation.json").string() + ": field 'seed' = " + (*j)["seed"].dump() + " is not an unsigned integer");

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hudor/core/files.hpp"
@@ -77,24 +78,43 @@ template <RobotModel Robot, class Derived>
   return out;
 }
 
+/// A demonstration's fingertip targets for the robot, before any IK: demo's fingertips in the robot
+/// base frame (a_r = H_RW^-1 H_OW a_o with `calibration`), aligned with its camera frames and cut to
+/// the pinch (alignment, e.g. at the control rate), and the robot's tips at each aligned step
+/// (robot_tips_from_human; the trajectory's times are the aligned steps'). The one way a
+/// demonstration becomes targets: hudor-retarget's joint trajectory, the replay and the residual
+/// policy's base targets in every episode start here.
+template <RobotModel Robot>
+struct DemonstrationTargets {
+  AlignedDemonstration aligned;
+  FingertipTrajectory<Robot> trajectory;
+};
+
+template <RobotModel Robot>
+[[nodiscard]] DemonstrationTargets<Robot> demonstration_targets(const Demonstration& demo, const Calibration& calibration,
+                                                                const AlignmentOptions& alignment) {
+  check_fingertip_order<Robot>();
+  DemonstrationTargets<Robot> out;
+  out.aligned = align_demonstration(fingertips_in_robot_frame(demo.fingertips, calibration), demo.frames.time_s, demo.pinch, alignment);
+  out.trajectory.time_s = out.aligned.time_s;
+  out.trajectory.targets.resize(out.aligned.time_s.size());
+  for (std::size_t k = 0; k < out.trajectory.targets.size(); ++k)
+    out.trajectory.targets[k] = robot_tips_from_human<Robot>(out.aligned.fingertip_m.col(static_cast<Eigen::Index>(k)));
+  return out;
+}
+
 /// Retargets `demo` with `calibration` (e.g. a file given on the command line, or
 /// demo.calibration) using `solver` for every step after the first.
 template <RobotModel Robot, class Solver>
 RetargetedDemonstration<Robot> retarget_demonstration(const Demonstration& demo, const Calibration& calibration,
                                                       const Solver& solver,
                                                       const DemonstrationRetargetOptions& options = {}) {
-  check_fingertip_order<Robot>();
+  DemonstrationTargets<Robot> targets = demonstration_targets<Robot>(demo, calibration, options.alignment);
   RetargetedDemonstration<Robot> out;
-  out.aligned = align_demonstration(fingertips_in_robot_frame(demo.fingertips, calibration), demo.frames.time_s,
-                                    demo.pinch, options.alignment);
-  FingertipTrajectory<Robot> trajectory;
-  trajectory.time_s = out.aligned.time_s;
-  trajectory.targets.resize(out.aligned.time_s.size());
-  for (std::size_t k = 0; k < trajectory.targets.size(); ++k)
-    trajectory.targets[k] = robot_tips_from_human<Robot>(out.aligned.fingertip_m.col(static_cast<Eigen::Index>(k)));
+  out.aligned = std::move(targets.aligned);
   const Configuration<Robot> start =
-      cold_start<Robot>(trajectory.targets.front(), DampedLeastSquaresOptions<Robot>().rest, options.first_step_restarts);
-  out.frames = retarget_trajectory(solver, trajectory, start, options.trajectory);
+      cold_start<Robot>(targets.trajectory.targets.front(), DampedLeastSquaresOptions<Robot>().rest, options.first_step_restarts);
+  out.frames = retarget_trajectory(solver, targets.trajectory, start, options.trajectory);
   return out;
 }
 

@@ -10,7 +10,7 @@
 // docs/sim_tasks_gap.md); on a robot those links press into the table or the object first.
 //
 // The solver has the IK's solve(targets, seed[, bounds]) interface, so it drops into
-// retarget_trajectory, experiment::retarget_for_replay and pipeline::run_rollout. It holds its own
+// retarget_trajectory and pipeline::run_rollout. It holds its own
 // collision workspace: one per thread (it is movable, not copyable).
 //
 // The one retarget/ header that needs FCL (collision/ is the stage before retarget/): it is usable

@@ -17,7 +17,8 @@
 //
 // The scripted human's demonstration is simulated once at start-up in this scene (as hudor-make-demo
 // does, the robot parked at home) and played at its own pace, fingertips and camera frames stamped
-// with their simulated instants, when the fingertip topic gets its first subscriber (a recorder).
+// with their simulated instants, when the fingertip topic gets its first subscriber (a recorder):
+// the frames all along, the fingertips while the human does the task (the demonstration's pinch).
 // Its headset errors (seeded) also give the headset's view of the table marker. The ArUco hand
 // marker (id 181) rides on the end effector where vision::hand_marker_corners() says, so that
 // hudor-calibrate finds the robot base from the rendered frames. Physics runs in real time on the
@@ -35,7 +36,6 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -48,9 +48,11 @@
 
 #include "hudor/core/cleanup.hpp"
 #include "hudor/core/random.hpp"
-#include "hudor/experiment/error.hpp"
-#include "hudor/experiment/human_demo.hpp"
+#include "hudor/sim/error.hpp"
+#include "hudor/sim/human_demo.hpp"
+#include "hudor/ros/calibration_capture.hpp"
 #include "hudor/ros/camera.hpp"
+#include "hudor/ros/demonstration_recorder.hpp"
 #include "hudor/ros/joint_map.hpp"
 #include "hudor/ros/kinova.hpp"
 #include "hudor/ros/messages.hpp"
@@ -63,14 +65,14 @@
 #include "hudor/sim/tasks.hpp"
 #include "hudor/vision/calibration_solver.hpp"
 
-namespace hudor::experiment {
+namespace hudor::sim {
 
 struct SimRobotTopics {
   ros::ArmFeedOptions arm;    ///< state_topic, velocity_topic and the driver's joint names
   ros::HandFeedOptions hand;  ///< state_topic, command_topic and the controller's joint names
   ros::CameraTopics camera;
-  std::string fingertips = "/hudor/headset/fingertips";       ///< geometry_msgs/PoseArray, headset frame
-  std::string headset_marker = "/hudor/headset/table_marker";  ///< geometry_msgs/PoseStamped: the table marker in the headset frame
+  std::string fingertips = ros::RecorderOptions{}.fingertip_topic;  ///< geometry_msgs/PoseArray, headset frame (hudor-record-demo's)
+  std::string headset_marker = ros::LiveCaptureOptions{}.headset_marker_topic;  ///< geometry_msgs/PoseStamped: the table marker in the headset frame (hudor-calibrate --live's)
   ros::OperatorTopics operator_topics;
   std::string control = "/hudor_sim_robot/control";
 };
@@ -119,7 +121,7 @@ class SimRobot {
         arm_map_(options_.topics.arm.joints, "arm"),
         hand_map_(options_.topics.hand.joints, "hand") {
     if (!(options_.camera_rate_hz > 0) || !(options_.state_rate_hz > 0) || !(options_.headset_marker_rate_hz > 0))
-      throw ExperimentError("SimRobotOptions: the camera, state and headset marker rates must be positive");
+      throw SimError("SimRobotOptions: the camera, state and headset marker rates must be positive");
     q_home_ = sim::MujocoEnvironment<Robot>::default_home_configuration();
     marker_body_ = env_.scene().body_id(k_marker_body);
     end_effector_ = env_.scene().body_id(k_end_effector);
@@ -289,7 +291,7 @@ class SimRobot {
     auto next = start;
     const auto tick = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(k_tick_s));
     double next_camera_s = 0, next_marker_s = 0, next_trace_s = 0, last_report_s = 0;
-    std::mt19937_64 noise(options_.seed + 1);
+    SplitMix64 noise(options_.seed + 1);
     Eigen::VectorXd arm_target(arm_map_.size());
     for (int k = 0; k < arm_map_.size(); ++k) arm_target[k] = q_target_[arm_map_.model_index(k)];
     while (!stop_requested() && ::ros::ok()) {
@@ -373,13 +375,18 @@ class SimRobot {
 
   // The table marker as the headset sees it (marker -> headset): its estimate of H_OW in the
   // marker's frame, inverted, with a little noise per sample.
-  void publish_headset_marker(std::mt19937_64& rng) {
-    std::normal_distribution<double> normal(0.0, 1.0);
+  void publish_headset_marker(SplitMix64& rng) {
+    const auto draw3 = [&rng] {  // in order: the arguments of a constructor are evaluated in no fixed order
+      Eigen::Vector3d v;
+      for (int a = 0; a < 3; ++a) v[a] = standard_normal(rng);
+      return v;
+    };
     const Eigen::Isometry3d H_MW = env_.scene().marker_pose();
     Eigen::Isometry3d H_MO = headset_errors_.H_OW_estimated.inverse() * H_MW;
-    const Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
-    H_MO.linear() = Eigen::AngleAxisd(options_.headset_marker_noise_rad * normal(rng), axis.normalized()).toRotationMatrix() * H_MO.linear();
-    H_MO.translation() += options_.headset_marker_noise_m * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d axis = draw3();
+    const double angle = options_.headset_marker_noise_rad * standard_normal(rng);
+    H_MO.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix() * H_MO.linear();
+    H_MO.translation() += options_.headset_marker_noise_m * draw3();
     ros::PoseStampedMessage m;
     m.header.stamp = ::ros::Time::now();
     m.header.frame_id = "headset";
@@ -410,7 +417,10 @@ class SimRobot {
         p.orientation.w = 1.0;
         m.poses.push_back(p);
       }
-      tips_pub_.publish(m);
+      // The headset streams the hand while the human does the task (the demonstration's pinch):
+      // not the scripted hand parked out of reach before and after it.
+      const double sample_s = demo.fingertips.time_s[static_cast<std::size_t>(next_tip_)];
+      if (sample_s >= demo.pinch.start_s && sample_s <= demo.pinch.end_s) tips_pub_.publish(m);
       ++next_tip_;
     }
     while (next_frame_ < static_cast<int>(run_->frames.size()) && demo.frames.time_s[static_cast<std::size_t>(next_frame_)] <= t) {
@@ -501,4 +511,4 @@ class SimRobot {
   ::ros::Publisher arm_state_, hand_state_, image_pub_, info_pub_, tips_pub_, marker_pub_, reply_pub_;
 };
 
-}  // namespace hudor::experiment
+}  // namespace hudor::sim

@@ -27,13 +27,13 @@
 
 #include "hudor/core/random.hpp"
 #include "hudor/core/files.hpp"
-#include "hudor/experiment/error.hpp"
+#include "hudor/sim/error.hpp"
 #include "hudor/retarget/demonstration.hpp"
 #include "hudor/sim/human_hand.hpp"
 #include "hudor/sim/mujoco_env.hpp"
 #include "hudor/sim/tasks.hpp"
 
-namespace hudor::experiment {
+namespace hudor::sim {
 
 struct HumanDemoOptions {
   sim::HumanHandSpec hand;
@@ -181,9 +181,9 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
     cv::cvtColor(cv::Mat(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.data.data())), bgr, cv::COLOR_RGB2BGR);
     const std::filesystem::path file = frames / retarget::image_frame_name(static_cast<int>(k), ".png");
     std::vector<std::uint8_t> png;
-    if (!cv::imencode(".png", bgr, png)) throw ExperimentError(file.string() + ": cannot encode the frame as PNG");
+    if (!cv::imencode(".png", bgr, png)) throw SimError(file.string() + ": cannot encode the frame as PNG");
     // In the staged folder: a full disk or a file-size limit is reported with its reason.
-    write_file<ExperimentError>(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    write_file<SimError>(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   }
   nlohmann::json truth;
   truth["format"] = "hudor-simulated-demonstration";
@@ -228,7 +228,7 @@ inline void write_human_demonstration(const std::filesystem::path& dir, const Hu
     trace.push_back(state);
   }
   truth["object_trace_world"] = trace;
-  write_file<ExperimentError>(dir / "simulation.json", truth.dump(1) + "\n");
+  write_file<SimError>(dir / "simulation.json", truth.dump(1) + "\n");
 }
 
 /// Everything hudor-make-demo does: builds the task's scene from the robot URDF (generated files
@@ -256,4 +256,16 @@ HumanDemoRun make_human_demonstration(const sim::TaskDescription& description, c
   return make_human_demonstration<Robot>(description, robot_urdf, out_dir, demo_options);
 }
 
-}  // namespace hudor::experiment
+/// A simulated demonstration's simulation.json (write_human_demonstration writes it: the scene's truth), or
+/// nullopt for a recorded demonstration (no such file). Throws SimError naming the file for
+/// one that is not a JSON object. The one reader of the file: its fields are read from what it returns.
+[[nodiscard]] inline std::optional<nlohmann::json> simulation_truth(const std::filesystem::path& demo_dir) {
+  const std::filesystem::path file = demo_dir / "simulation.json";
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return std::nullopt;
+  nlohmann::json j = nlohmann::json::parse(read_file<SimError>(file), nullptr, false);
+  if (!j.is_object()) throw SimError(file.string() + ": not a JSON object");
+  return j;
+}
+
+}  // namespace hudor::sim
