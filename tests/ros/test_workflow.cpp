@@ -3,9 +3,9 @@
 // on a ROS master on loopback, with the hudor_demo fixture's demonstration and its calibration:
 // the replay through ROS against the direct simulation of the same start, a training run killed
 // mid-episode resuming with logs consistent with its checkpoint while the arm's stream stops, and a
-// silenced topic stopping the episode naming the topic.
-// Not here yet (issue 28): hudor-calibrate --live from the node's rendered marker frames and
-// hudor-record-demo from its scripted human.
+// silenced topic stopping the episode naming the topic; and the whole workflow from an empty folder:
+// hudor-calibrate --live from the node's rendered marker frames, hudor-record-demo from its scripted
+// human, hudor-retarget, hudor-train --env ros and hudor-eval --env ros on what they wrote.
 
 #include <signal.h>
 
@@ -21,6 +21,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "hudor/retarget/calibration.hpp"
+#include "hudor/retarget/demonstration.hpp"
 #include "process.hpp"
 #include "ros_test_support.hpp"
 
@@ -97,7 +99,107 @@ std::vector<std::vector<double>> measured_tips(const fs::path& steps_csv, const 
   return out;
 }
 
+// The largest translation (m) and rotation (rad) between two poses.
+std::pair<double, double> pose_difference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return {(a.translation() - b.translation()).norm(), Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle()};
+}
+
 }  // namespace
+
+TEST_CASE("workflow: calibrate, record, retarget, train and evaluate through the apps against hudor-sim-robot, from an empty folder",
+          "[ros][workflow]") {
+  const fs::path scratch = hudor::test::fresh_scratch_dir("workflow_all");
+  hudor::test::RosMaster master;
+  SimRobotProcess robot(scratch);  // its scripted human plays when the recorder subscribes
+
+  // 1. The calibration from the node's rendered frames of the table and hand markers, the arm moved
+  // through the safety layer about a pose where the hand marker faces the node's camera (found by a
+  // search over the JACO's joints near the task's first replayed pose). The node's scene is the
+  // fixture's (paper sliding, seed 0: the same headset errors), whose calibration.json holds the
+  // scene's true H_RW and H_CW and the headset's estimate H_OW. The table marker is 40-50 px wide in
+  // the node's 480 x 480 frames: its corners fix the camera's distance to about 2 cm (a run: H_CW
+  // 16.5 mm and 1.2 degrees from the truth, H_RW 20.4 mm and 1.3 degrees, H_OW 0.1 mm, with the
+  // markers reprojecting within 0.05 and 0.65 px), so that is the tolerance; a real set-up does
+  // better with a larger marker or a nearer camera (docs/real_robot.md).
+  const fs::path calibration = scratch / "calibration.json";
+  const ap::Ending calibrate =
+      run_app(exe(HUDOR_CALIBRATE_EXE) + " --live --start 0.0524,2.334,4.371,1.121,-0.01828,0.3405 --poses 6 --save " + quoted(scratch / "capture") +
+                  " --out " + quoted(calibration),
+              scratch, "calibrate");
+  INFO("hudor-calibrate --live: " << calibrate.out << calibrate.err);
+  REQUIRE(calibrate.exit_code == 0);
+  CHECK(ap::entries(scratch / "capture" / "frames").size() == 6);
+  const hudor::retarget::Calibration live = hudor::retarget::load_calibration(calibration);
+  const hudor::retarget::Calibration truth = hudor::retarget::load_calibration(fs::path(HUDOR_FIXTURE_DEMO) / "calibration.json");
+  REQUIRE(live.H_CW);
+  const auto [base_m, base_rad] = pose_difference(live.H_RW, truth.H_RW);
+  const auto [camera_m, camera_rad] = pose_difference(*live.H_CW, *truth.H_CW);
+  const auto [headset_m, headset_rad] = pose_difference(live.H_OW, truth.H_OW);
+  INFO("robot base " << base_m << " m, " << base_rad << " rad; camera " << camera_m << " m, " << camera_rad << " rad; headset " << headset_m << " m, "
+                     << headset_rad << " rad from the scene's");
+  CHECK(base_m < 0.03);
+  CHECK(base_rad < 0.035);
+  CHECK(camera_m < 0.025);
+  CHECK(camera_rad < 0.035);
+  CHECK(headset_m < 0.002);
+  CHECK(headset_rad < 0.0035);
+
+  // 2. The demonstration: the recorder listens until the node says the scripted human is done, then
+  // is stopped as a user stops it (SIGINT) and keeps the recording.
+  const fs::path demo = scratch / "demo";
+  const ap::Child record = ap::spawn(exe(HUDOR_RECORD_DEMO_EXE) + " --out " + quoted(demo) + " --calibration " + quoted(calibration) +
+                                         " --task " + k_task + " --wait 60",
+                                     scratch, "record");
+  const bool over = ap::wait_until(record, [&] { return robot.log().find("the demonstration is over") != std::string::npos; }, std::chrono::seconds(240));
+  INFO(robot.log() << ap::read_text(record.err));
+  REQUIRE(over);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  REQUIRE(::kill(record.pid, SIGINT) == 0);
+  const ap::Ending recorded = ap::wait_for(record, std::chrono::seconds(60));
+  INFO("hudor-record-demo: " << recorded.out << recorded.err);
+  REQUIRE(recorded.exit_code == 0);
+  // Every fingertip sample the scripted human made while doing the task (the fixture's pinch), and
+  // (the images being larger messages) nearly every frame.
+  const hudor::retarget::Demonstration recorded_demo = hudor::retarget::load_demonstration(demo);
+  const hudor::retarget::Demonstration fixture = hudor::retarget::load_demonstration(HUDOR_FIXTURE_DEMO);
+  const auto in_pinch = static_cast<std::size_t>(std::count_if(fixture.fingertips.time_s.begin(), fixture.fingertips.time_s.end(), [&](double t) {
+    return t >= fixture.pinch.start_s && t <= fixture.pinch.end_s;
+  }));
+  CHECK(recorded_demo.fingertips.time_s.size() == in_pinch);
+  CHECK(recorded_demo.frames.time_s.size() >= fixture.frames.time_s.size() * 9 / 10);
+  CHECK(recorded_demo.calibration.H_RW.isApprox(live.H_RW));
+
+  // 3. The joint trajectory from it (the session retargets the same way).
+  const ap::Ending retarget = run_app(exe(HUDOR_RETARGET_EXE) + " --demo " + quoted(demo) + " --calibration " + quoted(calibration) + " --out " +
+                                          quoted(scratch / "trajectory.csv"),
+                                      scratch, "retarget");
+  INFO("hudor-retarget: " << retarget.out << retarget.err);
+  CHECK(retarget.exit_code == 0);
+
+  // 4. Training on the robot, a few episodes, judged by the operator (the node's ground truth).
+  const fs::path runs = scratch / "runs";
+  const ap::Ending train = run_app(exe(HUDOR_TRAIN_EXE) + " --env ros --operator topic --operator-timeout 60 --demo " + quoted(demo) + " --out " +
+                                       quoted(runs / "hudor") + " --episodes 2 --explore-episodes 1",
+                                   scratch, "train", 400);
+  INFO("hudor-train --env ros: " << train.out << train.err);
+  REQUIRE(train.exit_code == 0);
+  CHECK(ap::lines_of(runs / "hudor" / "train_log.csv").size() == 3);
+
+  // 5. The evaluation on the robot: the replay and the trained policy, one start each.
+  const ap::Ending eval = run_app(exe(HUDOR_EVAL_EXE) + " --env ros --operator topic --operator-timeout 60 --demo " + quoted(demo) + " --runs " +
+                                      quoted(runs) + " --checkpoint last --methods replay,hudor --configs 1 --json",
+                                  scratch, "eval", 400);
+  INFO("hudor-eval --env ros: " << eval.out << eval.err);
+  REQUIRE(eval.exit_code == 0);
+  const auto rows = json_lines(eval.out);
+  REQUIRE(rows.size() == 2);
+  for (const nlohmann::json& row : rows) {
+    CHECK(row["evaluations"] == 1);
+    CHECK(row["refused_commands"] == 0);
+    CHECK(std::isfinite(row["measure_mean"].get<double>()));
+  }
+  CHECK(robot.log().find("Exception") == std::string::npos);
+}
 
 TEST_CASE("workflow: hudor-eval --env ros replays the demonstration against hudor-sim-robot, judged on the operator topics, and its measure "
           "agrees with the direct simulation's on the same start",
