@@ -43,15 +43,6 @@ constexpr const char* k_usage =
     "usage: hudor-calibrate --capture DIR --out FILE [--max-rms-px P] [--hand-marker X,Y,Z] [--force]\n"
     "       hudor-calibrate --live --save DIR --out FILE [--start Q1,...,Q6] [--poses N] [--spread-rad R] [--seed S] [--max-rms-px P] [--hand-marker X,Y,Z] [--force]";
 
-Eigen::Vector3d parse_point(const std::string& flag, const std::string& text) {
-  std::stringstream in(text);
-  Eigen::Vector3d p;
-  char comma1 = 0, comma2 = 0;
-  if (!(in >> p.x() >> comma1 >> p.y() >> comma2 >> p.z()) || comma1 != ',' || comma2 != ',' || !in.eof() || !p.allFinite())
-    throw hudor::ArgumentError(flag + " '" + text + "' is not X,Y,Z (three finite numbers, m)");
-  return p;
-}
-
 std::vector<double> parse_numbers(const std::string& flag, const std::string& text, const std::string& unit) {
   std::vector<double> out;
   std::stringstream in(text);
@@ -68,6 +59,17 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& te
     out.push_back(v);
   }
   return out;
+}
+
+Eigen::Vector3d parse_point(const std::string& flag, const std::string& text) {
+  std::vector<double> p;
+  try {
+    p = parse_numbers(flag, text, "m");
+  } catch (const hudor::ArgumentError&) {
+    p.clear();  // named below, as three numbers
+  }
+  if (p.size() != 3) throw hudor::ArgumentError(flag + " '" + text + "' is not X,Y,Z (three finite numbers, m)");
+  return {p[0], p[1], p[2]};
 }
 
 std::string pose_text(const Eigen::Isometry3d& H) {

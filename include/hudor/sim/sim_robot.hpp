@@ -406,21 +406,23 @@ class SimRobot {
     const retarget::Demonstration& demo = run_->demonstration;
     const double t = now_s - play_start_s_;
     while (next_tip_ < demo.fingertips.size() && demo.fingertips.time_s[static_cast<std::size_t>(next_tip_)] <= t) {
-      ros::PoseArrayMessage m;
-      m.header.stamp = play_stamp_ + ::ros::Duration(demo.fingertips.time_s[static_cast<std::size_t>(next_tip_)]);
-      m.header.frame_id = "headset";
-      for (int f = 0; f < retarget::k_num_fingertips; ++f) {
-        geometry_msgs::Pose_<ros::RosAllocator<void>> p;
-        p.position.x = demo.fingertips.position_m(3 * f, next_tip_);
-        p.position.y = demo.fingertips.position_m(3 * f + 1, next_tip_);
-        p.position.z = demo.fingertips.position_m(3 * f + 2, next_tip_);
-        p.orientation.w = 1.0;
-        m.poses.push_back(p);
-      }
       // The headset streams the hand while the human does the task (the demonstration's pinch):
       // not the scripted hand parked out of reach before and after it.
       const double sample_s = demo.fingertips.time_s[static_cast<std::size_t>(next_tip_)];
-      if (sample_s >= demo.pinch.start_s && sample_s <= demo.pinch.end_s) tips_pub_.publish(m);
+      if (sample_s >= demo.pinch.start_s && sample_s <= demo.pinch.end_s) {
+        ros::PoseArrayMessage m;
+        m.header.stamp = play_stamp_ + ::ros::Duration(sample_s);
+        m.header.frame_id = "headset";
+        for (int f = 0; f < retarget::k_num_fingertips; ++f) {
+          geometry_msgs::Pose_<ros::RosAllocator<void>> p;
+          p.position.x = demo.fingertips.position_m(3 * f, next_tip_);
+          p.position.y = demo.fingertips.position_m(3 * f + 1, next_tip_);
+          p.position.z = demo.fingertips.position_m(3 * f + 2, next_tip_);
+          p.orientation.w = 1.0;
+          m.poses.push_back(p);
+        }
+        tips_pub_.publish(m);
+      }
       ++next_tip_;
     }
     while (next_frame_ < static_cast<int>(run_->frames.size()) && demo.frames.time_s[static_cast<std::size_t>(next_frame_)] <= t) {
