@@ -9,14 +9,20 @@
 #     (hudor-eval --object, the paper's Fig. 5; rows in new_objects.jsonl).
 # HuDOR is the paper's per-step residual; constant is the replay plus the correction with the
 # highest HuDOR reward on hudor-gap's grid over dev starts (--gap-starts, its levels per task), its
-# grid's episodes reported as its budget. Every training run plays ENVS environments at once
+# grid's episodes reported as its budget. With --hudor-base constant (the default; deviation 21 of
+# docs/sim_tasks_gap.md) HuDOR's residual corrects the replay plus that constant (hudor-train
+# --base-correction), so the grids run first, and the kept policy is the validated one (every 25
+# learning episodes and at the exploring episodes' end, on the grid's 10 dev starts: a learned
+# residual is kept only where its reward beats the constant's there); --hudor-base none: the bare
+# replay and the best window of training rewards, as before.
+# Point-OT, Image-OT and hudor_held always correct the bare replay (the grid is HuDOR's reward's). Every training run plays ENVS environments at once
 # (hudor-train --envs, docs/scaling.md), JOBS runs at a time; each stage says how long it took.
 # ENVS is part of a run (it is the same run for its seed and ENVS, on any machine); JOBS is not.
 # Then results.jsonl, a table with 95 % Wilson intervals and one figure per task
 # (results/<task>_success.png: each method's success rate on the test starts with its interval,
 # per demonstration seed). Installs what is missing and builds like demo.sh.
 #   scripts/results.sh [--episodes N] [--configs N] [--gap-starts N] [--jobs J] [--envs E] [--tasks "a b"] [--seeds "0 1 2"]
-#                      [--training-seeds "1 2"] [--held-tasks "card_sliding"] [--out DIR]
+#                      [--training-seeds "1 2"] [--held-tasks "card_sliding"] [--hudor-base constant|none] [--out DIR]
 # HUDOR_RESULTS_CHECK_ONLY=1 checks the arguments and stops before installing, building or running.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -29,6 +35,8 @@ tasks="paper_sliding bread_picking card_sliding music_box_opening"
 seeds="0 1 2"
 training_seeds="1 2"
 held_tasks="card_sliding"
+hudor_base=constant
+validate_every=25
 out="$here/../runs/results"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -41,6 +49,7 @@ while [ $# -gt 0 ]; do
     --seeds) seeds="${2:?--seeds needs numbers}"; shift 2 ;;
     --training-seeds) training_seeds="${2-}"; shift 2 ;;
     --held-tasks) held_tasks="${2-}"; shift 2 ;;
+    --hudor-base) hudor_base="${2:?--hudor-base needs constant or none}"; shift 2 ;;
     --out) out="${2:?--out needs a folder}"; shift 2 ;;
     -h|--help) sed -n '2,/^[^#]/{/^#/p}' "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "results.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
@@ -60,6 +69,10 @@ for t in $tasks $held_tasks; do
     *) echo "results.sh: task '$t' is not paper_sliding, bread_picking, card_sliding or music_box_opening" >&2; exit 2 ;;
   esac
 done
+case "$hudor_base" in
+  constant|none) ;;
+  *) echo "results.sh: --hudor-base '$hudor_base' is not constant or none" >&2; exit 2 ;;
+esac
 [ -z "${HUDOR_RESULTS_CHECK_ONLY:-}" ] || { echo "results.sh: arguments valid"; exit 0; }
 source "$here/deps.sh"
 source "$here/pipeline.sh"
@@ -89,7 +102,8 @@ for seed in $seeds; do
   done
 done
 
-# 2. The constant correction's grids (dev starts) and the training runs, JOBS at a time.
+# 2. The constant correction's grids (dev starts), JOBS at a time: before the training runs, which
+# start from them with --hudor-base constant.
 pids=()
 for seed in $seeds; do
   for task in $tasks; do
@@ -99,12 +113,29 @@ for seed in $seeds; do
     "$build/examples/hudor_gap/hudor-gap" --demo "$dir/demo" --levels "$(levels_of "$task")" --starts "$gap_starts" \
       --out "$dir/runs/constant/gap.json" "${hudor_tasks_flag[@]}" > "$dir/runs/constant/gap.out" 2> "$dir/runs/constant/gap.err" &
     pids+=($!)
+  done
+done
+if ! hudor_wait "${pids[@]}"; then
+  echo "results.sh: a grid failed (its gap.err under $out/seed*/*/runs/constant)" >&2
+  exit 1
+fi
+stage_took "the demonstrations and the constant's grids"
+
+# 3. The training runs, JOBS at a time.
+pids=()
+for seed in $seeds; do
+  for task in $tasks; do
+    dir="$out/seed$seed/$task"
+    base=()
+    [ "$hudor_base" = constant ] && base=(--base-correction "$dir/runs/constant/gap.json" --validate-every "$validate_every")
     rewards="hudor"
     [ "$seed" = 0 ] && rewards="hudor point_ot image_ot"
     for reward in $rewards; do
       hudor_at_most "$jobs"
+      flags=(--envs "$envs")
+      [ "$reward" = hudor ] && flags+=("${base[@]}")
       hudor_say "== [$task, demonstration seed $seed] training $reward (training seed 0, $episodes episodes, $envs environments)"
-      hudor_train "$dir/demo" "$dir/runs/$reward" "$reward" "$episodes" 0 --envs "$envs" > "$dir/runs/$reward.out" 2>&1 &
+      hudor_train "$dir/demo" "$dir/runs/$reward" "$reward" "$episodes" 0 "${flags[@]}" > "$dir/runs/$reward.out" 2>&1 &
       pids+=($!)
       hudor_status_add $! "$dir/runs/$reward.out"
     done
@@ -113,7 +144,7 @@ for seed in $seeds; do
         hudor_at_most "$jobs"
         hudor_say "== [$task, demonstration seed 0] training hudor at training seed $training_seed"
         mkdir -p "$dir/runs_training_seed$training_seed"
-        hudor_train "$dir/demo" "$dir/runs_training_seed$training_seed/hudor" hudor "$episodes" "$training_seed" --envs "$envs" \
+        hudor_train "$dir/demo" "$dir/runs_training_seed$training_seed/hudor" hudor "$episodes" "$training_seed" --envs "$envs" "${base[@]}" \
           > "$dir/runs_training_seed$training_seed/hudor.out" 2>&1 &
         pids+=($!)
         hudor_status_add $! "$dir/runs_training_seed$training_seed/hudor.out"
@@ -130,13 +161,13 @@ for seed in $seeds; do
 done
 if ! hudor_wait "${pids[@]}"; then
   hudor_status_clear
-  echo "results.sh: a grid or a training run failed (its .err / .out beside it under $out)" >&2
+  echo "results.sh: a training run failed (its .out beside it under $out)" >&2
   exit 1
 fi
 hudor_status_clear
-stage_took "the demonstrations, the constant's grids and the training runs"
+stage_took "the training runs"
 
-# 3. The evaluations on the test starts, JOBS at a time.
+# 4. The evaluations on the test starts, JOBS at a time.
 pids=()
 for seed in $seeds; do
   for task in $tasks; do
@@ -166,7 +197,7 @@ if ! hudor_wait "${pids[@]}"; then
 fi
 stage_took "the evaluations on the test starts"
 
-# 4. New objects (the paper's Fig. 5): seed 0's policies, not retrained, on each new object of
+# 5. New objects (the paper's Fig. 5): seed 0's policies, not retrained, on each new object of
 # tasks/new_objects/ (its scene, mask and success; the human video the task's own) on the test starts.
 objects_dir="${HUDOR_TASKS_DIR:-$here/../tasks}/new_objects"
 : > "$out/new_objects.jsonl"

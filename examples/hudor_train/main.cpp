@@ -1,7 +1,7 @@
 // hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N]
 //             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--actor-smoothness W]
 //             [--exploration-noise per_axis|shared]
-//             [--validate-every N] [--validate-episodes M]
+//             [--validate-every N] [--validate-episodes M] [--base-correction GAP_JSON]
 //             [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
 //             [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]
@@ -23,6 +23,10 @@
 // through the episode; experiment::PolicyVariant) instead of the paper's per-step residual.
 // --updates-per-step and --episode-end default to the held variant's (16, terminal), then to the task
 // file's 'training' section where it has one.
+// --base-correction RUNS/constant/gap.json (hudor-gap --starts N --out, on this demonstration): every
+// episode, and hudor-eval's of the run, adds the grid's correction with the highest HuDOR reward (the
+// constant method's) below the residual, which then corrects the replay plus that constant
+// (run.json 'base_correction_m'; docs/sim_tasks_gap.md, deviation 21).
 // --actor-smoothness W weighs the actor's temporal smoothness term (policy::DrqV2Config::actor_smoothness).
 // --exploration-noise shared: the exploring episodes shift the explored fingertips together, one OU
 // process per axis (policy::ResidualPolicyConfig::shared_exploration); per_axis is the reference's.
@@ -67,13 +71,13 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
-    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]"
+    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--base-correction GAP_JSON] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]"
     " [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]";
 
 int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv,
                            {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--exploration-noise", "--validate-every",
-                            "--validate-episodes", "--seed", "--envs", "--grid",
+                            "--validate-episodes", "--seed", "--envs", "--grid", "--base-correction",
                             "--tasks", "--robot", "--mpi-timeout", "--env", "--calibration", "--operator", "--operator-timeout"},
                            {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames", "--mpi"});
   const bool mpi_run = args.has("--mpi");
@@ -142,6 +146,11 @@ int run(int argc, char** argv) {
   const auto settle = [&](const auto& session) {
     ex::apply_task_training_defaults(request.config, session.description(), args.has("--updates-per-step"), args.has("--episode-end"));
     ex::identify(request.config, session);
+    if (args.has("--base-correction")) {  // checked against the demonstration's hash and the task
+      const ex::ConstantCorrection base = ex::read_constant_correction(args.required("--base-correction"), request.config.task, request.config.demo_hash);
+      request.config.base_correction_m = base.correction_m;
+      request.config.base_correction_episodes = base.episodes;
+    }
   };
 #ifdef HUDOR_WITH_MPI
   if (mpi && mpi->rank() > 0) {  // an actor: its own session, no run folder

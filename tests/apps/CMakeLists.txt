@@ -30,8 +30,8 @@ function(hudor_add_app_tests)
     find_package(nlohmann_json 3 REQUIRED)
     hudor_add_test(hudor_test_gap SOURCES ${PROJECT_SOURCE_DIR}/tests/apps/test_gap.cpp LIBS nlohmann_json::nlohmann_json
       DEFINITIONS HUDOR_GAP_EXE="$<TARGET_FILE:hudor-gap>" HUDOR_MAKE_DEMO_EXE="$<TARGET_FILE:hudor-make-demo>"
-                  HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>")
-    add_dependencies(hudor_test_gap hudor-gap hudor-make-demo hudor-eval)
+                  HUDOR_EVAL_EXE="$<TARGET_FILE:hudor-eval>" HUDOR_TRAIN_EXE="$<TARGET_FILE:hudor-train>")
+    add_dependencies(hudor_test_gap hudor-gap hudor-make-demo hudor-eval hudor-train)
   endif()
   # hudor-calibrate on a synthetic capture folder (tests/retarget/synthetic_calibration_capture.hpp).
   if(TARGET hudor-calibrate)

@@ -78,10 +78,35 @@ TEST_CASE("hudor-gap plays dev starts and writes its grid for hudor-eval's const
   // On the grid's own start the constant method repeats the grid's replay of that correction.
   CHECK(constant.at("successes") == j.at("best_reward").at("successes"));
   CHECK(constant.at("measure_mean").get<double>() == Approx(j.at("best_reward").at("measure_mean").get<double>()).margin(1e-9));
-  // A grid of another demonstration is refused, naming the file and the field.
+  // A training run around the constant (hudor-train --base-correction, deviation 21): run.json and
+  // the evaluation's row carry the correction and the grid's episodes, the run's budget beside its own.
+  const fs::path runs = scratch / "runs";
+  const Run t = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(demo) + " --out " + quoted(runs / "hudor") + " --episodes 1 --explore-episodes 1 --quiet" +
+                        " --base-correction " + quoted(grid),
+                    scratch);
+  INFO("stderr: " << t.err);
+  REQUIRE(t.exit_code == 0);
+  const nlohmann::json config = nlohmann::json::parse(read_text(runs / "hudor" / "run.json"));
+  CHECK(config.at("base_correction_m") == j.at("best_reward").at("correction_m"));
+  CHECK(config.at("base_correction_episodes") == 9);
+  const Run based = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(demo) + " --runs " + quoted(runs) + " --methods hudor --starts dev --configs 1 --json", scratch);
+  INFO("stderr: " << based.err);
+  REQUIRE(based.exit_code == 0);
+  const nlohmann::json row = nlohmann::json::parse(based.out.substr(0, based.out.find('\n')));
+  CHECK(row.at("correction_m") == j.at("best_reward").at("correction_m"));
+  CHECK(row.at("grid_episodes") == 9);
+  CHECK(row.at("episodes_trained") == 1);
+  // A grid of another demonstration is refused, naming the file and the field, by both apps.
   nlohmann::json other = j;
   other["demo_hash"] = "0123456789abcdef";
   std::ofstream(grid) << other.dump();
+  const Run refused_train = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(demo) + " --out " + quoted(runs / "hudor_other") +
+                                    " --episodes 1 --quiet --base-correction " + quoted(grid),
+                                scratch);
+  CHECK(refused_train.exit_code == 1);
+  CHECK(refused_train.err.find("gap.json") != std::string::npos);
+  CHECK(refused_train.err.find("'demo_hash'") != std::string::npos);
+  CHECK_FALSE(fs::exists(runs / "hudor_other" / "run.json"));
   const Run refused = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(demo) + " --runs " + quoted(scratch / "runs") + " --methods constant --configs 1",
                           scratch);
   CHECK(refused.exit_code == 1);

@@ -182,6 +182,7 @@ TEST_CASE("results.sh checks its arguments before it installs, builds or runs an
                                        {"--tasks 'paper_sliding paper'", "task 'paper'"},
                                        {"--held-tasks cards", "task 'cards'"},
                                        {"--seeds '0 -1'", "seed '-1'"},
+                                       {"--hudor-base replay", "--hudor-base 'replay'"},
                                        {"--unknown", "unknown argument '--unknown'"}}) {
     const auto [code, text] = results(args);
     INFO(args << ": " << text);

@@ -129,7 +129,8 @@ TEST_CASE("a validated run keeps the policy whose mean action scored the highest
   const Fixture& f = fixture();
   REQUIRE(f.train.exit_code == 0);
   const fs::path out = f.scratch / "validated";
-  // 1 exploring episode, then a validation on 2 starts after every learning episode: 2, 3 and 4.
+  // 1 exploring episode, then a validation on 2 starts at its end (the untrained policy) and after
+  // every learning episode: 1, 2, 3 and 4.
   const Run r = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(f.demo) + " --out " + quoted(out) +
                         " --episodes 4 --validate-every 1 --validate-episodes 2" + k_budget,
                     f.scratch);
@@ -137,14 +138,14 @@ TEST_CASE("a validated run keeps the policy whose mean action scored the highest
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("validation after episode 4: mean reward") != std::string::npos);
   const auto rows = csv_rows(out / "validation.csv");
-  REQUIRE(rows.size() == 7);
+  REQUIRE(rows.size() == 9);
   CHECK(rows[0] == std::vector<std::string>{"episode", "start", "seed", "reward", "success", "measure"});
   double best_mean = -1e300;
   int best_episode = 0;
-  for (int v = 0; v < 3; ++v) {
+  for (int v = 0; v < 4; ++v) {
     const auto& a = rows[static_cast<std::size_t>(1 + 2 * v)];
     const auto& b = rows[static_cast<std::size_t>(2 + 2 * v)];
-    CHECK(a[0] == std::to_string(2 + v));
+    CHECK(a[0] == std::to_string(1 + v));
     CHECK(b[0] == a[0]);
     CHECK(a[1] == "0");
     CHECK(b[1] == "1");
@@ -154,7 +155,7 @@ TEST_CASE("a validated run keeps the policy whose mean action scored the highest
     const double mean = (std::stod(a[3]) + std::stod(b[3])) / 2;
     if (mean > best_mean) {
       best_mean = mean;
-      best_episode = 2 + v;
+      best_episode = 1 + v;
     }
   }
   const nlohmann::json best = nlohmann::json::parse(read_text(out / "best.json"));
@@ -191,7 +192,7 @@ TEST_CASE("hudor-train draws its episodes from the train set and its validation 
     CHECK(ex::start_set_of(seed) == ex::StartSet::train);
   }
   const auto validation = csv_rows(out / "validation.csv");
-  REQUIRE(validation.size() == 1 + 2 * 3);
+  REQUIRE(validation.size() == 1 + 3 * 3);  // after episodes 1 (the exploring end), 2 and 3, on 3 starts each
   for (std::size_t row = 1; row < validation.size(); ++row) CHECK(ex::start_set_of(std::stoull(validation[row][2])) == ex::StartSet::dev);
 }
 

@@ -163,6 +163,36 @@ TEST_CASE("run.json records the parallel environments, absent in earlier runs me
   }
 }
 
+TEST_CASE("run.json records the base correction and its grid's episodes, absent in earlier runs meaning none; a resume without it is refused") {
+  const fs::path dir = fresh_dir("run_json_base");
+  ex::RunConfig c;
+  c.task = "card_sliding";
+  c.base_correction_m = Eigen::Vector3d(-0.01, 0.0, -0.02);
+  c.base_correction_episodes = 250;
+  c.write(dir / "run.json");
+  const ex::RunConfig back = ex::RunConfig::read(dir / "run.json");
+  REQUIRE(back.base_correction_m.has_value());
+  CHECK(back.base_correction_m->isApprox(Eigen::Vector3d(-0.01, 0.0, -0.02)));
+  CHECK(back.base_correction_episodes == 250);
+  CHECK(back.difference(c).empty());
+  ex::RunConfig bare = c;
+  bare.base_correction_m.reset();
+  bare.base_correction_episodes = 0;
+  CHECK(c.difference(bare).find("base_correction") == 0);  // a resume must match it
+  nlohmann::json j = nlohmann::json::parse(text_of(dir / "run.json"));
+  j.erase("base_correction_m");
+  j.erase("base_correction_episodes");
+  std::ofstream(dir / "run.json") << j.dump();
+  const ex::RunConfig earlier = ex::RunConfig::read(dir / "run.json");
+  CHECK_FALSE(earlier.base_correction_m.has_value());
+  CHECK(earlier.base_correction_episodes == 0);
+  for (const nlohmann::json& bad : {nlohmann::json{0.01, 0.0}, nlohmann::json{0.01, "x", 0.0}, nlohmann::json("up")}) {
+    j["base_correction_m"] = bad;
+    std::ofstream(dir / "run.json") << j.dump();
+    CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'base_correction_m'"));
+  }
+}
+
 TEST_CASE("the training log keeps the checkpoint's episodes on resume and drops later rows") {
   const fs::path csv = fresh_dir("experiment_log") / "train_log.csv";
   write_log(csv, 4);

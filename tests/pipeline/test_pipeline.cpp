@@ -214,12 +214,17 @@ TEST_CASE("the kept policy ends the window of learning episodes with the best me
 }
 
 TEST_CASE("validation is due every k learning episodes and keeps the policy with the best mean validation reward") {
-  // 3 exploring episodes, then a validation after every 4 learning episodes: 7, 11, 15, ...
+  // 3 exploring episodes, then a validation of the untrained policy and one after every 4 learning
+  // episodes: 3, 7, 11, 15, ...
   pl::ValidationSelector selector(3, 4);
   std::vector<int> due;
   for (int e = 1; e <= 20; ++e)
     if (selector.due(e)) due.push_back(e);
-  CHECK(due == std::vector<int>{7, 11, 15, 19});
+  CHECK(due == std::vector<int>{3, 7, 11, 15, 19});
+  // Without exploring episodes the first is after `every` episodes.
+  const pl::ValidationSelector no_exploration(0, 4);
+  for (int e = 1; e <= 12; ++e) CHECK(no_exploration.due(e) == (e % 4 == 0));
+  for (int last = 0; last <= 12; ++last) CHECK(no_exploration.due_between(0, last) == last / 4);
   // The count of validations still due (the ETA's) is the count of due episodes in (episode, last].
   for (int from = 0; from <= 21; ++from)
     for (int last = 0; last <= 21; ++last) {
@@ -227,6 +232,7 @@ TEST_CASE("validation is due every k learning episodes and keeps the policy with
       CHECK(selector.due_between(from, last) == counted);  // 21 is not due
     }
   CHECK(selector.best_episode() == 0);
+  CHECK(selector.add(3, -6.0));
   CHECK(selector.add(7, -5.0));
   CHECK(selector.add(11, -2.0));
   CHECK_FALSE(selector.add(15, -2.0));  // a tie keeps the earlier policy

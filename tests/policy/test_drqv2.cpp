@@ -801,3 +801,25 @@ TEST_CASE("an actor acting as the learner plays its policy from its own streams,
   ResidualPolicy<float, 4> stranger(other);
   CHECK_THROWS_WITH(stranger.act_as(learner, 0, 1), Catch::Contains("configuration differs"));
 }
+
+TEST_CASE("a zero-initialised actor's mean action is 0 everywhere until it learns, and it still learns", "[policy][drqv2][learning]") {
+  DrqV2Config config = point_mass_config();
+  config.zero_initial_actor = true;
+  DrqV2<float> agent(config);
+  Rng rng(11);
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector4f obs = Eigen::Vector4f::NullaryExpr([&] { return static_cast<float>(rng.uniform(-3, 3)); });
+    CHECK(agent.act(obs, true).cwiseAbs().maxCoeff() == 0.0f);
+  }
+  // The default, DrQ-v2's orthogonal initialisation, does not start at 0.
+  DrqV2<float> orthogonal(point_mass_config());
+  CHECK(orthogonal.act(Eigen::Vector4f(0.5f, -0.5f, 0.2f, 0.1f), true).cwiseAbs().maxCoeff() > 0.0f);
+  // The output layer's gradient is the hidden activations' times the output's: it learns as the default does.
+  PointMass env;
+  std::uint64_t episode = 0;
+  Eigen::Vector4f obs = env.reset(episode);
+  train(agent, env, episode, obs, 12000);
+  const double learned = mean_return([&](const Eigen::Vector4f& o) { return Eigen::Vector2f(agent.act(o, true)); });
+  INFO("mean return after 12000 steps from a zero actor: " << learned);
+  CHECK(learned > -10.0);
+}

@@ -60,7 +60,9 @@ struct MethodResult {
   std::string method;
   int episodes_trained = 0;
   std::optional<std::uint64_t> training_seed;  ///< the run's seed (run.json; none for the replay and the constant)
-  std::optional<Eigen::Vector3d> correction_m;  ///< the constant method's correction (robot base frame, m)
+  /// The constant method's correction, or a training run's base correction (robot base frame, m).
+  std::optional<Eigen::Vector3d> correction_m;
+  int grid_episodes = 0;  ///< the replays of hudor-gap's grid that chose correction_m (0: none)
   std::vector<std::uint64_t> seeds;
   std::vector<double> measures;
   std::vector<bool> successes;
@@ -326,6 +328,7 @@ struct EvaluationContext {
           {"refused_commands", refused},
           {"checkpoint", !r.training_seed ? "" : is_bc_method_name(r.method) ? "last" : context.checkpoint},  // a BC run keeps its last
           {"correction_m", r.correction_m ? nlohmann::json{r.correction_m->x(), r.correction_m->y(), r.correction_m->z()} : nlohmann::json()},
+          {"grid_episodes", r.grid_episodes},
           {"stages", stages}};
 }
 
@@ -421,7 +424,15 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
     r.method = request.methods[m];
     pipeline::ResidualTrainer<Robot::num_tips>* trainer = trainers[m].get();
     if (trainer) r.episodes_trained = trainer->episodes_done();
-    if (trainer && request.runs) r.training_seed = RunConfig::read(*request.runs / r.method / "run.json").seed;
+    // A training run's base correction (RunConfig::base_correction_m), played below its residual.
+    TipPositions<Robot> base = TipPositions<Robot>::Zero();
+    if (trainer && request.runs) {
+      const RunConfig run = RunConfig::read(*request.runs / r.method / "run.json");
+      r.training_seed = run.seed;
+      r.correction_m = run.base_correction_m;
+      r.grid_episodes = run.base_correction_episodes;
+      base = base_correction(session, run);
+    }
     // A BC method: its policy commands the fingertip targets (the same offset, IK and safety layer).
     std::optional<BcTargetPolicy<Env>> bc_policy;
     if (is_bc_method_name(r.method)) {
@@ -437,10 +448,11 @@ template <class Env, class Judge, class Robot = typename Env::Robot>
       if (!constant) throw ExperimentError("evaluate: the constant method needs its correction (read_constant_correction)");
       r.correction_m = constant->correction_m;
       r.episodes_trained = constant->episodes;
+      r.grid_episodes = constant->episodes;
       correction = masked_correction<Robot::num_tips>(constant->correction_m, session.exploration_mask());
     }
     const auto play = [&](const std::vector<env::ObjectPose>& objects, const std::string& what) {
-      return trainer ? session.run(objects, &trainer->policy(), pipeline::ResidualMode::eval, request.offset, what)
+      return trainer ? session.run(objects, &trainer->policy(), pipeline::ResidualMode::eval, request.offset, what, base)
                      : session.run(objects, nullptr, pipeline::ResidualMode::replay, request.offset, what, correction,
                                    bc_policy ? &*bc_policy : nullptr);
     };

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "hudor/core/arguments.hpp"
@@ -124,6 +125,16 @@ struct RunConfig {
   /// more than between policies. The reference evaluates every 20 episodes on 20.
   int validate_every = 0;
   int validate_episodes = 10;
+  /// The base correction (hudor-train --base-correction RUNS/constant/gap.json; run.json
+  /// 'base_correction_m', null for none): a constant correction of the fingertip targets on the
+  /// task's exploration mask (robot base frame, m) that every episode of the run, and its
+  /// evaluation, adds below the residual, so that the residual corrects the replay plus the
+  /// constant method's correction (the one with the highest HuDOR reward on hudor-gap's dev grid)
+  /// instead of the bare replay: a policy with zero output plays the `constant` row.
+  /// docs/sim_tasks_gap.md, deviation 21. base_correction_episodes: the grid's replays, the run's
+  /// budget beside its own episodes.
+  std::optional<Eigen::Vector3d> base_correction_m;
+  int base_correction_episodes = 0;
   bool spatial_offset = true; ///< targets shifted by the detected object's offset from the demonstration's
   bool fixed_start = false;   ///< train from the demonstration's own object start only
   int grid_size = tracking::k_default_grid_size;
@@ -145,7 +156,9 @@ struct RunConfig {
             {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step},
             {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"actor_smoothness", actor_smoothness},
             {"exploration_noise", exploration_noise_name(shared_exploration)}, {"validate_every", validate_every},
-            {"validate_episodes", validate_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
+            {"validate_episodes", validate_episodes},
+            {"base_correction_m", base_correction_m ? nlohmann::json{base_correction_m->x(), base_correction_m->y(), base_correction_m->z()} : nlohmann::json()},
+            {"base_correction_episodes", base_correction_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
             {"grid_size", grid_size}, {"envs", envs}, {"environment", environment}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
             {"demo_dir", demo_dir}};
   }
@@ -193,6 +206,15 @@ struct RunConfig {
       if (c.validate_every < 0 || (c.validate_every > 0 && c.validate_episodes < 1))
         throw ExperimentError(path.string() + ": field 'validate_every' = " + std::to_string(c.validate_every) + " with 'validate_episodes' = " +
                               std::to_string(c.validate_episodes) + ": validation needs every >= 1 and at least 1 episode, or every = 0");
+      if (j.contains("base_correction_m") && !j["base_correction_m"].is_null()) {  // absent in earlier runs: none
+        const nlohmann::json& b = j["base_correction_m"];
+        if (!b.is_array() || b.size() != 3 || !std::all_of(b.begin(), b.end(), [](const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }))
+          throw ExperimentError(path.string() + ": field 'base_correction_m' = " + b.dump() + " is not null or 3 finite numbers");
+        c.base_correction_m = Eigen::Vector3d(b[0].get<double>(), b[1].get<double>(), b[2].get<double>());
+      }
+      c.base_correction_episodes = j.value("base_correction_episodes", 0);
+      if (c.base_correction_episodes < 0)
+        throw ExperimentError(path.string() + ": field 'base_correction_episodes' = " + std::to_string(c.base_correction_episodes) + " is negative");
       c.spatial_offset = field(j, "spatial_offset").get<bool>();
       c.fixed_start = field(j, "fixed_start").get<bool>();
       c.grid_size = field(j, "grid_size").get<int>();
@@ -262,6 +284,7 @@ template <int Tips>
   c.learner.seed = run.seed + 1;
   c.learner.updates_per_step = run.updates_per_step;
   c.learner.actor_smoothness = run.actor_smoothness;
+  c.learner.zero_initial_actor = run.base_correction_m.has_value();  // the untrained policy plays the base (deviation 21)
   c.terminal_episode_end = run.terminal_episode_end;
   const bool held = run.policy == PolicyVariant::held;
   c.action_repeat = held ? std::max(1, actions_per_episode) : task.action_repeat;
@@ -269,7 +292,9 @@ template <int Tips>
   c.shared_exploration = run.shared_exploration && !c.shared_axes;  // shared axes explore shared already
   const std::int64_t explore = static_cast<std::int64_t>(run.explore_episodes) * policy::decisions_in(actions_per_episode, c.action_repeat);
   c.learner.num_expl_steps = explore;
-  c.learner.num_seed_steps = explore;
+  // With a base (a zero-initialised actor) the first update follows the exploring episodes' last
+  // step, so that the validation at their end plays the untrained policy, the base alone.
+  c.learner.num_seed_steps = c.learner.zero_initial_actor ? explore + 1 : explore;
   c.learner.obs_stats_steps = std::max<std::int64_t>(explore, 1);
   return c;
 }

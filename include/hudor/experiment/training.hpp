@@ -34,6 +34,7 @@
 #include "hudor/core/status_line.hpp"
 #include "hudor/core/worker_thread.hpp"
 #include "hudor/experiment/error.hpp"
+#include "hudor/experiment/gap_diagnostic.hpp"
 #include "hudor/experiment/run_config.hpp"
 #include "hudor/experiment/run_log.hpp"
 #include "hudor/pipeline/checkpoint_selection.hpp"
@@ -157,6 +158,16 @@ inline bool open_run_folder(const TrainingRequest& request) {
   return (*j)["seed"].get<std::uint64_t>();
 }
 
+/// The run's base correction as fingertip corrections on the session's exploration mask (zero
+/// without one; RunConfig::base_correction_m): what every episode of the run and its evaluation add
+/// below the residual.
+template <class Session>
+[[nodiscard]] TipPositions<typename Session::Robot> base_correction(const Session& session, const RunConfig& config) {
+  using Robot = typename Session::Robot;
+  if (!config.base_correction_m) return TipPositions<Robot>::Zero();
+  return masked_correction<Robot::num_tips>(*config.base_correction_m, session.exploration_mask());
+}
+
 /// The validation of the policy after `episode`: its mean action from dev starts 0, 1, ..
 /// (start_sets.hpp), scored with the run's reward.
 template <class Env, class Judge>
@@ -169,7 +180,8 @@ template <class Env, class Judge>
     v.start = i;
     v.seed = start.seed;
     const std::string what = "validation " + std::to_string(i) + " after episode " + std::to_string(episode);
-    const auto result = session.run(session.sample_objects(start), &trainer.policy(), pipeline::ResidualMode::eval, config.spatial_offset, what);
+    const auto result = session.run(session.sample_objects(start), &trainer.policy(), pipeline::ResidualMode::eval, config.spatial_offset, what,
+                                    base_correction(session, config));
     v.reward = trainer.score(result.rollout, what);
     v.success = result.result.success;
     v.measure = result.result.measure;
@@ -300,7 +312,8 @@ template <class Session, class Policy>
   const auto t0 = std::chrono::steady_clock::now();
   p.start = train_start(config.seed, episode);
   const auto objects = config.fixed_start ? session.demo_objects() : session.sample_objects(p.start);
-  p.episode.emplace(session.run(objects, policy, pipeline::ResidualMode::explore, config.spatial_offset, "episode " + std::to_string(episode)));
+  p.episode.emplace(session.run(objects, policy, pipeline::ResidualMode::explore, config.spatial_offset, "episode " + std::to_string(episode),
+                                base_correction(session, config)));
   p.play_s = pipeline::seconds_since(t0);
   return p;
 }

@@ -62,9 +62,12 @@ class RewardWindowSelector {
   double best_mean_ = 0.0;
 };
 
-/// When to validate a run's policy and which validated policy to keep: every `every` learning
-/// episodes (episode - explore_episodes a positive multiple of every), the policy plays its mean
-/// action on the validation starts, and the one with the highest mean reward is kept.
+/// When to validate a run's policy and which validated policy to keep: at the end of the exploring
+/// episodes (the policy before any update: with a zero-initialised actor the run's base alone) and
+/// every `every` learning episodes after it (episode - explore_episodes a non-negative multiple of
+/// every, episode >= 1), the policy plays its mean action on the validation starts, and the one
+/// with the highest mean reward is kept, so a learned policy is kept only where it beats the
+/// untrained one there.
 class ValidationSelector {
  public:
   ValidationSelector(int explore_episodes, int every) : explore_episodes_(explore_episodes), every_(every) {
@@ -73,10 +76,14 @@ class ValidationSelector {
   }
 
   /// Whether the policy after episode `episode` (1-based) is validated.
-  [[nodiscard]] bool due(int episode) const { return episode > explore_episodes_ && (episode - explore_episodes_) % every_ == 0; }
+  [[nodiscard]] bool due(int episode) const { return episode >= 1 && episode >= explore_episodes_ && (episode - explore_episodes_) % every_ == 0; }
   /// How many validations are due after episode `episode` up to and including `last`.
   [[nodiscard]] int due_between(int episode, int last) const {
-    const auto validated_by = [&](int e) { return e > explore_episodes_ ? (e - explore_episodes_) / every_ : 0; };
+    // Validations due in [1, e]: those at explore_episodes + k every, k >= 0, that are >= 1.
+    const auto validated_by = [&](int e) {
+      const int first = explore_episodes_ > 0 ? explore_episodes_ : every_;
+      return e >= first ? (e - first) / every_ + 1 : 0;
+    };
     return last > episode ? validated_by(last) - validated_by(episode) : 0;
   }
 

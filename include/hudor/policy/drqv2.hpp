@@ -56,6 +56,10 @@ struct DrqV2Config {
   /// noise and pushes a tanh actor to its limits, phase by phase (docs/results.md). 0: none (the
   /// reference's learner).
   double actor_smoothness = 0.0;
+  /// The actor's output layer starts at zero (nn::Mlp::zero_output_layer), so the untrained policy's
+  /// mean action is 0: a residual policy starts as its base (experiment::RunConfig's base
+  /// correction, docs/sim_tasks_gap.md deviation 21). false: DrQ-v2's orthogonal initialisation.
+  bool zero_initial_actor = false;
   bool normalize_observations = true;  ///< z-score observations with running statistics
   std::int64_t obs_stats_steps = 5000;  ///< statistics accumulate over the first steps, then freeze (-1: never)
   std::vector<double> action_mask;     ///< 0/1 per action dimension; empty: all learned
@@ -130,6 +134,7 @@ class DrqV2 {
     Rng init(stream_seed(0));
     // Twice the minibatch: the smoothness term runs the actor on s and s' together.
     actor_ = nn::Mlp<Scalar>({o, a, config_.hidden, config_.layer_norm, true}, 2 * b, init);
+    if (config_.zero_initial_actor) actor_.zero_output_layer();
     critic1_ = nn::Mlp<Scalar>({o + a, 1, config_.hidden, config_.layer_norm, false}, b, init);
     critic2_ = nn::Mlp<Scalar>({o + a, 1, config_.hidden, config_.layer_norm, false}, b, init);
     target1_ = critic1_;

@@ -245,6 +245,11 @@ class Mlp {
     for (auto& m : normed_) m.setZero();
   }
 
+  /// Zeroes the output layer's weights (its biases start at zero): the network outputs 0 (tanh(0)
+  /// with a tanh output) for every input until it is trained. The output layer's gradient is the
+  /// hidden activations times the output's, so it learns from the first update.
+  void zero_output_layer() { linears_.back().weight(params_.data()).setZero(); }
+
   [[nodiscard]] const MlpSpec& spec() const { return spec_; }
   [[nodiscard]] Index max_batch() const { return max_batch_; }
   [[nodiscard]] Index num_params() const { return params_.size(); }
