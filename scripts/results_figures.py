@@ -20,6 +20,15 @@ def label(row):
     return row["method"] + ("" if seed in (None, 0) else f" (training seed {seed})")
 
 
+def budget(row):
+    """The row's episodes: its training run's, plus the replays of hudor-gap's grid that chose its base
+    correction (a run of hudor-train --base-correction; the constant row's episodes are its grid's)."""
+    grid = row.get("grid_episodes") or 0
+    if row["method"] == "constant" or grid == 0:
+        return str(row["episodes_trained"])
+    return f"{row['episodes_trained']} + {grid} (grid)"
+
+
 def main(results, figures):
     rows = [json.loads(line) for line in open(results) if line.strip()]
     print("| task | demo seed | method | start set | budget (episodes) | successes | 95 % interval | measure (mean +- std) |")
@@ -27,7 +36,7 @@ def main(results, figures):
     for r in sorted(rows, key=lambda r: (r["task"], r.get("demo_seed") or 0, ORDER.index(r["method"]) if r["method"] in ORDER else 99,
                                          r.get("training_seed") or 0)):
         lo, hi = r["successes_ci95"]
-        print(f"| {r['task']} | {r.get('demo_seed')} | {label(r)} | {r['start_set']} | {r['episodes_trained']} | "
+        print(f"| {r['task']} | {r.get('demo_seed')} | {label(r)} | {r['start_set']} | {budget(r)} | "
               f"{r['successes']}/{r['evaluations']} | {100 * lo:.0f}-{100 * hi:.0f} % | "
               f"{r['measure_mean']:.2f} +- {r['measure_std']:.2f} {r['measure_unit']} |")
     figures = pathlib.Path(figures)
