@@ -14,8 +14,8 @@
 // train_log.csv (one row an episode), checkpoint.bin (after every episode; --resume continues from
 // it, also after a kill), best_checkpoint.bin and best.json (the policy at the end of the
 // k_selection_window learning episodes with the highest mean training reward, or with
-// --validate-every N the validated policy with the highest mean reward: every N learning episodes
-// the policy's mean action plays M validation starts, default 10, never the evaluation's, logged in
+// --validate-every N the validated policy with the highest mean reward: at the exploring episodes'
+// end and every N learning episodes after, the policy's mean action plays M validation starts, default 10, never the evaluation's, logged in
 // validation.csv; what hudor-eval evaluates by default), trajectories.csv (the object's image trajectory of the human and of
 // selected episodes) and reward.png, measure.png, trajectory.png. SIGINT/SIGTERM stop it after the
 // running episode (exit status 130/143); docs/reliability.md says what it promises.

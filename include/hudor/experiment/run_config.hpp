@@ -115,8 +115,8 @@ struct RunConfig {
   /// one OU process per fingertip axis). hudor-train --exploration-noise. Chosen with the terminal
   /// episode end on dev starts (docs/sim_tasks_gap.md, deviation 19).
   bool shared_exploration = true;
-  /// Validation (pipeline::ValidationSelector): after every validate_every learning episodes the
-  /// policy's mean action plays validate_episodes episodes on dev starts 0, 1, .. (start_sets.hpp),
+  /// Validation (pipeline::ValidationSelector): at the exploring episodes' end and after every
+  /// validate_every learning episodes the policy's mean action plays validate_episodes episodes on dev starts 0, 1, .. (start_sets.hpp),
   /// logged in validation.csv, and best_checkpoint.bin is the policy with
   /// the highest mean reward there. 0 (the default): the kept policy ends the best window of
   /// training rewards. Off by default because, measured on the card at demonstration seeds 0 and 1
