@@ -131,13 +131,18 @@ class TaskEnv:
         drawn from the system's entropy when none was given yet), as hudor-train draws its
         episodes. options: {"start": "demo"} starts from the demonstration's objects;
         {"start_set": "dev" | "test", "index": i} from dev start i (for every choice) or test start
-        i (for the tables only); {"offset": bool} overrides the environment's. info names the
+        i (for the tables only); {"offset": bool} overrides the environment's;
+        {"base_correction_m": (x, y, z)} adds a run's base correction below every step's residual
+        (a CheckpointPolicy's base_correction_m, hudor-train --base-correction). info names the
         start: start_set, start_index, seed (the seed its objects are drawn from)."""
         self._check_open()
         options = dict(options or {})
-        unknown = set(options) - {"start", "start_set", "index", "offset"}
+        unknown = set(options) - {"start", "start_set", "index", "offset", "base_correction_m"}
         if unknown:
-            raise ValueError(f"reset: unknown options {sorted(unknown)} (start, start_set, index, offset)")
+            raise ValueError(f"reset: unknown options {sorted(unknown)} (start, start_set, index, offset, base_correction_m)")
+        base = options.get("base_correction_m")
+        if base is not None:
+            base = [float(v) for v in base]
         offset = bool(options.get("offset", self.offset))
         if seed is not None and int(seed) < 0:
             raise ValueError(f"reset: seed {seed} must not be negative")
@@ -160,7 +165,7 @@ class TaskEnv:
                 self._run_seed, self._episode = int(np.random.SeedSequence().entropy % 2**63), 0
             self._episode += 1
             start = _native.train_start(self._run_seed, self._episode)
-        obs = self._session.begin(start, self.area_scale, offset)
+        obs = self._session.begin(start, self.area_scale, offset, base)
         info = {"start_set": start.set if start else "demo", "start_index": start.index if start else None,
                 "seed": start.seed if start else None, "step": 0, "offset": offset}
         if start is not None and start.set == "train":

@@ -10,6 +10,7 @@
 // base frame, stacked per tip. Every command passes the session's safety layer. An episode starts
 // from a start of one of the three sets (experiment/start_sets.hpp) or the demonstration's.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -75,6 +76,10 @@ struct CheckpointPolicy {
   std::unique_ptr<Trainer> trainer;
   std::string checkpoint;
   std::uint64_t training_seed = 0;  ///< the run's seed (run.json)
+  /// The run's base correction (run.json 'base_correction_m', hudor-train --base-correction): the
+  /// residual corrects the replay plus it, so evaluate() plays it below the residual as hudor-eval does.
+  std::optional<Eigen::Vector3d> base_correction_m;
+  int grid_episodes = 0;  ///< the replays of the grid that chose it
 
   py::array_t<double> operator()(const py::handle& obs) {
     trainer->policy().act(observation_from(obs, "CheckpointPolicy: observation"), true);
@@ -111,13 +116,21 @@ class SimSession {
   }
 
   /// Starts an episode from the objects of start (drawn from its seed over the task's area) or,
-  /// without one, the demonstration's.
-  py::array_t<float> begin(const std::optional<ex::Start>& start, double area_scale, bool offset) {
+  /// without one, the demonstration's; base_correction_m: a run's base correction (robot base frame,
+  /// m; on the task's exploration mask) added below every step's residual, as in hudor-train --base-correction.
+  py::array_t<float> begin(const std::optional<ex::Start>& start, double area_scale, bool offset,
+                           const std::optional<std::vector<double>>& base_correction_m) {
     if (!(area_scale > 0) || !std::isfinite(area_scale)) throw py::value_error("reset: area_scale " + std::to_string(area_scale) + " must be positive");
     Session& s = session();
+    std::optional<Eigen::Vector3d> base;
+    if (base_correction_m) {
+      if (base_correction_m->size() != 3 || !std::all_of(base_correction_m->begin(), base_correction_m->end(), [](double v) { return std::isfinite(v); }))
+        throw py::value_error("reset: options['base_correction_m'] must be 3 finite numbers (x, y, z in metres)");
+      base = Eigen::Vector3d((*base_correction_m)[0], (*base_correction_m)[1], (*base_correction_m)[2]);
+    }
     episode_.reset();
     const auto objects = start ? s.sample_objects(*start, area_scale) : s.demo_objects();
-    episode_ = s.begin_episode(objects, offset, start ? start_name(*start) : "the demonstration's start");
+    episode_ = s.begin_episode(objects, offset, start ? start_name(*start) : "the demonstration's start", base_tips(base));
     return observation_to_numpy(episode_->stepper().observation());
   }
 
@@ -202,8 +215,15 @@ class SimSession {
       r.training_seed = policy.attr("training_seed").cast<std::uint64_t>();
     const std::string checkpoint = py::hasattr(policy, "checkpoint") ? policy.attr("checkpoint").cast<std::string>() : "best";
     const bool replay = policy.is_none();
+    // A trained run's base correction, played below its residual as hudor-eval plays it.
+    if (py::isinstance<CheckpointPolicy>(policy)) {
+      const auto& trained = policy.cast<const CheckpointPolicy&>();
+      r.correction_m = trained.base_correction_m;
+      r.grid_episodes = trained.grid_episodes;
+    }
+    const auto base = base_tips(r.correction_m);
     const auto play = [&](const std::vector<env::ObjectPose>& objects, const std::string& what) {
-      const auto episode = s.begin_episode(objects, offset, what);
+      const auto episode = s.begin_episode(objects, offset, what, base);
       auto& stepper = episode->stepper();
       if (!replay && py::hasattr(policy, "begin_episode")) policy.attr("begin_episode")();
       while (!stepper.done()) {
@@ -223,8 +243,8 @@ class SimSession {
     if (checkpoint != "best" && checkpoint != "last")
       throw py::value_error("checkpoint_policy: checkpoint '" + checkpoint + "', expected 'best' or 'last'");
     auto trainer = ex::load_method(session(), runs, method, checkpoint, demo_hash_, robot_hash_);
-    const std::uint64_t seed = ex::RunConfig::read(runs / method / "run.json").seed;
-    return {std::move(trainer), checkpoint, seed};
+    const ex::RunConfig run = ex::RunConfig::read(runs / method / "run.json");
+    return {std::move(trainer), checkpoint, run.seed, run.base_correction_m, run.base_correction_episodes};
   }
 
   void close() {
@@ -234,6 +254,11 @@ class SimSession {
   }
 
  private:
+  /// A base correction on the session's exploration mask (zero for none; gap_diagnostic.hpp's masking).
+  TipPositions<Robot> base_tips(const std::optional<Eigen::Vector3d>& base) {
+    return base ? ex::masked_correction<Robot::num_tips>(*base, session().exploration_mask()) : TipPositions<Robot>::Zero();
+  }
+
   Session::SteppedEpisode& active() {
     if (!episode_) throw py::value_error("step: no episode in progress (call reset first)");
     return *episode_;
@@ -268,7 +293,15 @@ void bind_env(py::module_& m) {
            "Told of each episode's start (a policy that holds a decision for several steps needs it).")
       .def_property_readonly("episodes_trained", [](const CheckpointPolicy& p) { return p.trainer->episodes_done(); })
       .def_readonly("checkpoint", &CheckpointPolicy::checkpoint)
-      .def_readonly("training_seed", &CheckpointPolicy::training_seed);
+      .def_readonly("training_seed", &CheckpointPolicy::training_seed)
+      .def_property_readonly(
+          "base_correction_m",
+          [](const CheckpointPolicy& p) -> py::object {
+            if (!p.base_correction_m) return py::none();
+            return py::make_tuple(p.base_correction_m->x(), p.base_correction_m->y(), p.base_correction_m->z());
+          },
+          "The run's base correction (x, y, z) in metres, or None: evaluate() plays it below the residual; stepping by hand, "
+          "pass it as reset(options={'base_correction_m': ...}).");
 
   py::class_<SimSession>(m, "SimSession", "A task session in its MuJoCo scene (the JACO + Allegro); hudor.env.TaskEnv wraps it.")
       .def(py::init<const std::filesystem::path&, const std::filesystem::path&, const std::filesystem::path&, const std::string&, int,
@@ -288,7 +321,8 @@ void bind_env(py::module_& m) {
       .def_property_readonly("in_episode", &SimSession::in_episode)
       .def_property_readonly("next_step", &SimSession::next_step)
       .def("begin", &SimSession::begin, py::arg("start"), py::arg("area_scale") = 1.0, py::arg("offset") = true,
-           "Starts an episode from start's objects (a Start; None: the demonstration's): the first observation.")
+           py::arg("base_correction_m") = std::nullopt,
+           "Starts an episode from start's objects (a Start; None: the demonstration's), base_correction_m (x, y, z) below every residual: the first observation.")
       .def("step", &SimSession::step, py::arg("action"), "Commands one step: (observation, done).")
       .def("finish", &SimSession::finish, "The ended episode: rewards (per frame, raw), success, measure, stages, ...")
       .def("frame", &SimSession::frame, "The camera's latest frame (H, W, 3) uint8 RGB.")

@@ -186,6 +186,52 @@ def test_evaluate_gives_hudor_evals_rows_for_the_same_checkpoint(env):
     assert hudor.evaluate(policy, env, configs=2, method="hudor") == expected
 
 
+def based_runs():
+    """RUNS/hudor around a constant: hudor-gap's 3-level grid on dev start 0 (RUNS/constant/gap.json),
+    then a 2-episode hudor-train --base-correction run on demo()."""
+    gap, train, d = app("hudor-gap"), app("hudor-train"), demo()
+
+    def make(p):
+        (p / "constant").mkdir(parents=True)
+        run(gap, "--demo", d, "--levels", "3", "--starts", "1", "--out", p / "constant" / "gap.json")
+        run(train, "--demo", d, "--out", p / "hudor", "--episodes", "2", "--explore-episodes", "1", "--seed", "3", "--quiet",
+            "--base-correction", p / "constant" / "gap.json")
+    return shared("based_runs", make, [gap, train, SCRATCH / "demo.done"])
+
+
+def test_evaluate_plays_a_runs_base_correction_as_hudor_eval_does(env):
+    runs = based_runs()
+    grid = json.loads((runs / "constant" / "gap.json").read_text())
+    out = run(app("hudor-eval"), "--demo", demo(), "--runs", runs, "--methods", "hudor", "--configs", "2", "--json")
+    expected = [json.loads(line) for line in out.stdout.splitlines()]
+    policy = env.checkpoint_policy(runs, "hudor")
+    assert list(policy.base_correction_m) == grid["best_reward"]["correction_m"]
+    assert any(v != 0 for v in policy.base_correction_m)  # paper's replay needs one (tests/apps/test_gap.cpp)
+    assert expected[0]["correction_m"] == grid["best_reward"]["correction_m"] and expected[0]["grid_episodes"] == 9
+    assert hudor.evaluate(policy, env, configs=2, method="hudor") == expected
+    # Stepping by hand: the base given to reset, the policy's residual each step, the same episode as evaluate's first.
+    obs, _ = env.reset(options={"start_set": "test", "index": 0, "base_correction_m": policy.base_correction_m})
+    policy.begin_episode()
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        done = terminated or truncated
+    first = hudor.evaluate(policy, env, configs=1, method="hudor")[0]
+    assert info["measure"] == pytest.approx(first["measure_mean"], abs=1e-9)
+    # Without the base the same policy plays another episode (the base moves the fingertips).
+    obs, _ = env.reset(options={"start_set": "test", "index": 0})
+    policy.begin_episode()
+    done = False
+    while not done:
+        obs, _, terminated, truncated, bare = env.step(policy(obs))
+        done = terminated or truncated
+    assert bare["measure"] != pytest.approx(info["measure"], abs=1e-6)
+    with pytest.raises(ValueError, match="base_correction_m"):
+        env.reset(options={"base_correction_m": (0.0, float("nan"), 0.0)})
+    with pytest.raises(ValueError, match="base_correction_m"):
+        env.reset(options={"base_correction_m": (0.0, 0.0)})
+
+
 def test_the_pytorch_example_trains_and_prints_progress(tmp_path):
     pytest.importorskip("torch")
     example = SOURCE_DIR / "examples" / "python" / "train_residual.py"
