@@ -1,7 +1,7 @@
 // hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N]
-//             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--actor-smoothness W]
+//             [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal] [--actor-smoothness W] [--critic-warmup N] [--residual-penalty W]
 //             [--exploration-noise per_axis|shared]
-//             [--validate-every N] [--validate-episodes M] [--base-correction GAP_JSON]
+//             [--validate-every N] [--validate-episodes M] [--validation-rule highest_mean|significant_gain] [--base-correction GAP_JSON]
 //             [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start]
 //             [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]
 //             [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]
@@ -16,7 +16,9 @@
 // k_selection_window learning episodes with the highest mean training reward, or with
 // --validate-every N the validated policy with the highest mean reward: at the exploring episodes'
 // end and every N learning episodes after, the policy's mean action plays M validation starts, default 10, never the evaluation's, logged in
-// validation.csv; what hudor-eval evaluates by default), trajectories.csv (the object's image trajectory of the human and of
+// validation.csv; what hudor-eval evaluates by default; --validation-rule significant_gain keeps a later
+// policy only where a paired t test at 95 % puts its rewards above the first validated policy's,
+// pipeline::ValidationRule), trajectories.csv (the object's image trajectory of the human and of
 // selected episodes) and reward.png, measure.png, trajectory.png. SIGINT/SIGTERM stop it after the
 // running episode (exit status 130/143); docs/reliability.md says what it promises.
 // --policy held learns the variant <reward>_held (one correction per axis shared by the fingertips, held
@@ -28,6 +30,9 @@
 // constant method's) below the residual, which then corrects the replay plus that constant
 // (run.json 'base_correction_m'; docs/sim_tasks_gap.md, deviation 21).
 // --actor-smoothness W weighs the actor's temporal smoothness term (policy::DrqV2Config::actor_smoothness).
+// --critic-warmup N runs N critic-only updates on the exploring episodes before the actor's first
+// update (policy::DrqV2Config::critic_warmup_updates). --residual-penalty W weighs the actor's
+// residual-magnitude term (policy::DrqV2Config::actor_residual_penalty).
 // --exploration-noise shared: the exploring episodes shift the explored fingertips together, one OU
 // process per axis (policy::ResidualPolicyConfig::shared_exploration); per_axis is the reference's.
 // --envs N plays N environments in parallel, one thread each, in rounds of N episodes from the same
@@ -71,12 +76,12 @@ namespace ex = hudor::experiment;
 
 constexpr const char* k_usage =
     "usage: hudor-train --demo DIR --out DIR [--reward hudor|point_ot|image_ot] [--policy per_step|held] [--episodes N] [--explore-episodes E] [--updates-per-step K] [--episode-end bootstrap|terminal]"
-    " [--actor-smoothness W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--base-correction GAP_JSON] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]"
+    " [--actor-smoothness W] [--critic-warmup N] [--residual-penalty W] [--exploration-noise per_axis|shared] [--validate-every N] [--validate-episodes M] [--validation-rule highest_mean|significant_gain] [--base-correction GAP_JSON] [--seed S] [--envs N | --mpi [--mpi-timeout S]] [--resume] [--no-offset] [--fixed-start] [--grid G] [--tasks DIR] [--robot URDF] [--save-frames] [--quiet]"
     " [--env sim|ros] [--calibration FILE] [--operator prompt|topic] [--operator-timeout S]";
 
 int run(int argc, char** argv) {
   const hudor::Arguments args(argc, argv,
-                           {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--exploration-noise", "--validate-every",
+                           {"--demo", "--out", "--reward", "--policy", "--episodes", "--explore-episodes", "--updates-per-step", "--episode-end", "--actor-smoothness", "--critic-warmup", "--residual-penalty", "--exploration-noise", "--validate-every", "--validation-rule",
                             "--validate-episodes", "--seed", "--envs", "--grid", "--base-correction",
                             "--tasks", "--robot", "--mpi-timeout", "--env", "--calibration", "--operator", "--operator-timeout"},
                            {"--resume", "--no-offset", "--fixed-start", "--quiet", "--save-frames", "--mpi"});
@@ -122,10 +127,14 @@ int run(int argc, char** argv) {
   if (!terminal) throw hudor::ArgumentError("option --episode-end: '" + episode_end + "' is neither bootstrap nor terminal");
   request.config.terminal_episode_end = *terminal;
   request.config.actor_smoothness = args.non_negative("--actor-smoothness", request.config.actor_smoothness);
+  request.config.critic_warmup_updates = args.integer("--critic-warmup", request.config.critic_warmup_updates, 0, 1000000);
+  request.config.residual_penalty = args.non_negative("--residual-penalty", request.config.residual_penalty);
   request.config.shared_exploration =
       *ex::parse_exploration_noise(args.choice("--exploration-noise", ex::exploration_noise_name(request.config.shared_exploration), {"per_axis", "shared"}));
   request.config.validate_every = args.integer("--validate-every", request.config.validate_every, 0, hudor::SizeBounds::episodes);
   request.config.validate_episodes = args.integer("--validate-episodes", request.config.validate_episodes, 1, hudor::SizeBounds::configs);
+  request.config.validation_rule = *hudor::pipeline::parse_validation_rule(
+      args.choice("--validation-rule", hudor::pipeline::validation_rule_name(request.config.validation_rule), {"highest_mean", "significant_gain"}));
   request.config.envs = args.integer("--envs", 1, 1, hudor::SizeBounds::envs);
 #ifdef HUDOR_WITH_MPI
   if (mpi) {

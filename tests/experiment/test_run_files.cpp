@@ -140,6 +140,50 @@ TEST_CASE("run.json records the policy variant, the actor's smoothness and the e
   CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("'actor_smoothness'"));
 }
 
+TEST_CASE("run.json records the critic's warm-up, the residual penalty and the validation rule, absent in earlier runs meaning none, 0 and highest_mean") {
+  const fs::path dir = fresh_dir("run_json_warmup");
+  ex::RunConfig c;
+  c.task = "bread_picking";
+  c.critic_warmup_updates = 1234;
+  c.residual_penalty = 0.75;
+  c.validation_rule = hudor::pipeline::ValidationRule::significant_gain;
+  c.write(dir / "run.json");
+  const ex::RunConfig back = ex::RunConfig::read(dir / "run.json");
+  CHECK(back.critic_warmup_updates == 1234);
+  CHECK(back.residual_penalty == 0.75);
+  CHECK(back.validation_rule == hudor::pipeline::ValidationRule::significant_gain);
+  CHECK(back.difference(c).empty());
+  ex::RunConfig other = c;
+  other.critic_warmup_updates = 0;
+  CHECK(c.difference(other).find("critic_warmup_updates") != std::string::npos);  // a resume must match it
+  hudor::sim::TaskDescription task{};
+  task.residual_limit_m = 0.02;
+  task.max_episode_steps = 120;
+  const Eigen::Matrix<double, 12, 1> mask = Eigen::Matrix<double, 12, 1>::Ones();
+  CHECK(ex::policy_config<4>(task, mask, c, 20).learner.critic_warmup_updates == 1234);
+  CHECK(ex::policy_config<4>(task, mask, c, 20).learner.actor_residual_penalty == 0.75);
+  nlohmann::json j = nlohmann::json::parse(text_of(dir / "run.json"));
+  CHECK(j.at("validation_rule") == "significant_gain");
+  j.erase("critic_warmup_updates");
+  j.erase("residual_penalty");
+  j.erase("validation_rule");
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK(ex::RunConfig::read(dir / "run.json").critic_warmup_updates == 0);
+  CHECK(ex::RunConfig::read(dir / "run.json").residual_penalty == 0.0);
+  CHECK(ex::RunConfig::read(dir / "run.json").validation_rule == hudor::pipeline::ValidationRule::highest_mean);
+  j["validation_rule"] = "luck";
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("'validation_rule' is 'luck'"));
+  j.erase("validation_rule");
+  j["residual_penalty"] = -2;
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("'residual_penalty'"));
+  j.erase("residual_penalty");
+  j["critic_warmup_updates"] = -5;
+  std::ofstream(dir / "run.json") << j.dump();
+  CHECK_THROWS_WITH(ex::RunConfig::read(dir / "run.json"), Catch::Contains("run.json") && Catch::Contains("'critic_warmup_updates' = -5"));
+}
+
 TEST_CASE("run.json records the parallel environments, absent in earlier runs meaning 1; a resume with another number is refused") {
   const fs::path dir = fresh_dir("run_json_envs");
   ex::RunConfig c;
@@ -297,6 +341,7 @@ TEST_CASE("a validation's mean is the one the run keeps, logs and plots: reward,
   CHECK(m.successes == 2);
   CHECK(m.mean_reward == Approx(-3.0));
   CHECK(m.mean_measure == Approx(1.0));
+  CHECK(m.rewards == std::vector<double>{-4.0, -2.0, -3.0});  // in the starts' order, for a paired rule
   const ex::ValidationMean none = ex::validation_mean(5, {});
   CHECK(none.episodes == 0);
   CHECK(none.mean_reward == 0.0);

@@ -232,19 +232,49 @@ TEST_CASE("validation is due every k learning episodes and keeps the policy with
       CHECK(selector.due_between(from, last) == counted);  // 21 is not due
     }
   CHECK(selector.best_episode() == 0);
-  CHECK(selector.add(3, -6.0));
-  CHECK(selector.add(7, -5.0));
-  CHECK(selector.add(11, -2.0));
-  CHECK_FALSE(selector.add(15, -2.0));  // a tie keeps the earlier policy
-  CHECK_FALSE(selector.add(19, -3.0));
+  CHECK(selector.add(3, {-6.0, -6.0}));
+  CHECK(selector.add(7, {-4.0, -6.0}));
+  CHECK(selector.add(11, {-2.0, -2.0}));
+  CHECK_FALSE(selector.add(15, {-1.0, -3.0}));  // a tie keeps the earlier policy
+  CHECK_FALSE(selector.add(19, {-3.0, -3.0}));
   CHECK(selector.best_episode() == 11);
   CHECK(selector.best_mean() == Approx(-2.0));
-  // Only due episodes, in order, finite means; the settings are in range.
-  CHECK_THROWS_WITH(selector.add(19, -1.0), Catch::Contains("episode 19 is not the next validation after episode 19"));
-  CHECK_THROWS_WITH(selector.add(22, -1.0), Catch::Contains("episode 22 is not the next validation"));
-  CHECK_THROWS_WITH(selector.add(23, std::nan("")), Catch::Contains("non-finite"));
+  CHECK(selector.rule() == pl::ValidationRule::highest_mean);
+  // Only due episodes, in order, finite rewards, as many as the first validation's; the settings are in range.
+  CHECK_THROWS_WITH(selector.add(19, {-1.0, -1.0}), Catch::Contains("episode 19 is not the next validation after episode 19"));
+  CHECK_THROWS_WITH(selector.add(22, {-1.0, -1.0}), Catch::Contains("episode 22 is not the next validation"));
+  CHECK_THROWS_WITH(selector.add(23, {-1.0, std::nan("")}), Catch::Contains("non-finite"));
+  CHECK_THROWS_WITH(selector.add(23, {-1.0}), Catch::Contains("has 1 validation rewards, the first validation 2"));
+  CHECK_THROWS_WITH(selector.add(23, {}), Catch::Contains("no validation rewards"));
   CHECK_THROWS_WITH(pl::ValidationSelector(0, 0), Catch::Contains("every = 0"));
   CHECK_THROWS_WITH(pl::ValidationSelector(-1, 2), Catch::Contains("explore_episodes = -1"));
+}
+
+TEST_CASE("significant_gain keeps a later policy only where a paired t test puts it above the first validated one") {
+  pl::ValidationSelector selector(10, 5, pl::ValidationRule::significant_gain);
+  const std::vector<double> base = {-3.0, -5.0, -1.0, -4.0, -2.0};
+  CHECK(selector.add(10, base));  // the first validated policy is kept
+  // A higher mean from one lucky start: differences 6, 0, -0.5, 0, -0.5 (t = 0.80 < 2.132): not kept.
+  CHECK_FALSE(selector.add(15, {3.0, -5.0, -1.5, -4.0, -2.5}));
+  CHECK(selector.best_episode() == 10);
+  // A consistent gain: differences 0.5, 0.6, 0.4, 0.5, 0.7 (t = 10.6): kept.
+  CHECK(selector.add(20, {-2.5, -4.4, -0.6, -3.5, -1.3}));
+  // A higher mean than the kept one that is significant over the first: kept.
+  CHECK(selector.add(25, {-2.4, -4.3, -0.5, -3.4, -1.2}));
+  // A significant gain over the first but below the kept one's mean: not kept.
+  CHECK_FALSE(selector.add(30, {-2.45, -4.35, -0.55, -3.45, -1.25}));
+  CHECK(selector.best_episode() == 25);
+  CHECK(selector.best_mean() == Approx(-2.36));
+  // The highest_mean rule would have kept the lucky policy at 15.
+  pl::ValidationSelector highest(10, 5);
+  CHECK(highest.add(10, base));
+  CHECK(highest.add(15, {3.0, -5.0, -1.5, -4.0, -2.5}));
+  // One start cannot be tested.
+  pl::ValidationSelector single(10, 5, pl::ValidationRule::significant_gain);
+  CHECK(single.add(10, {-1.0}));
+  CHECK_THROWS_WITH(single.add(15, {0.0}), Catch::Contains("at least 2 validation starts"));
+  CHECK(pl::parse_validation_rule("significant_gain") == pl::ValidationRule::significant_gain);
+  CHECK_FALSE(pl::parse_validation_rule("best").has_value());
 }
 
 TEST_CASE("a trainer checkpoint restores the run and refuses to load into another reward") {

@@ -101,6 +101,40 @@ double mean_return(Policy&& policy) {
   return total / 50.0;
 }
 
+/// A learner of `config` trained from episode 0 for `steps` steps of the point mass.
+std::unique_ptr<DrqV2<float>> trained_on_point_mass(const DrqV2Config& config, std::int64_t steps) {
+  auto agent = std::make_unique<DrqV2<float>>(config);
+  PointMass env;
+  std::uint64_t episode = 0;
+  Eigen::Vector4f obs = env.reset(0);
+  train(*agent, env, episode, obs, steps);
+  return agent;
+}
+
+/// The mean of per_step(mu, first step of its episode) over the mean actions of 20 held-out
+/// episodes played with them; a negative value is left out of the mean.
+template <class PerStep>
+double held_out_mean(DrqV2<float>& agent, PerStep&& per_step) {
+  PointMass env;
+  double total = 0.0;
+  int n = 0;
+  for (std::uint64_t e = 0; e < 20; ++e) {
+    env.reset(900000 + e);
+    bool first = true;
+    while (!env.done()) {
+      const Eigen::Vector2f mu = agent.act(env.obs(), true);
+      const double v = per_step(mu, first);
+      if (v >= 0.0) {
+        total += v;
+        ++n;
+      }
+      first = false;
+      env.step(mu);
+    }
+  }
+  return total / n;
+}
+
 std::filesystem::path temp_path(const std::string& name) {
   const auto dir = hudor::test::binary_dir() / "policy_test_tmp";
   std::filesystem::create_directories(dir);
@@ -622,6 +656,12 @@ TEST_CASE("invalid configurations are rejected naming the field", "[policy][drqv
   c = DrqV2Config{};
   c.actor_smoothness = -0.5;
   CHECK(message(c).find("actor_smoothness") != std::string::npos);
+  c = DrqV2Config{};
+  c.critic_warmup_updates = -1;
+  CHECK(message(c).find("critic_warmup_updates = -1") != std::string::npos);
+  c = DrqV2Config{};
+  c.actor_residual_penalty = -0.1;
+  CHECK(message(c).find("actor_residual_penalty") != std::string::npos);
 }
 
 TEST_CASE("the actor's smoothness term has the gradients of lambda mean ||mask (mu - mu')||^2 (central differences)", "[policy][drqv2]") {
@@ -661,30 +701,16 @@ TEST_CASE("with the smoothness term the actor changes less from one state to the
     DrqV2Config config = point_mass_config();
     config.updates_per_step = 4;
     config.actor_smoothness = lambda;
-    auto agent = std::make_unique<DrqV2<float>>(config);
-    PointMass env;
-    std::uint64_t episode = 0;
-    Eigen::Vector4f obs = env.reset(0);
-    train(*agent, env, episode, obs, 4000);
-    return agent;
+    return trained_on_point_mass(config, 4000);
   };
   // The mean change of the actor's mean action between consecutive steps of held-out episodes.
   const auto change = [](DrqV2<float>& agent) {
-    PointMass env;
-    double total = 0.0;
-    int n = 0;
-    for (std::uint64_t e = 0; e < 20; ++e) {
-      Eigen::Vector4f obs = env.reset(900000 + e);
-      Eigen::Vector2f last = agent.act(obs, true);
-      while (!env.done()) {
-        env.step(last);
-        const Eigen::Vector2f now = agent.act(env.obs(), true);
-        total += (now - last).norm();
-        ++n;
-        last = now;
-      }
-    }
-    return total / n;
+    Eigen::Vector2f last;
+    return held_out_mean(agent, [&](const Eigen::Vector2f& now, bool first) {
+      const double d = first ? -1.0 : (now - last).norm();
+      last = now;
+      return d;
+    });
   };
   auto plain = trained(0.0), smooth = trained(20.0);
   const double plain_change = change(*plain), smooth_change = change(*smooth);
@@ -822,4 +848,103 @@ TEST_CASE("a zero-initialised actor's mean action is 0 everywhere until it learn
   const double learned = mean_return([&](const Eigen::Vector4f& o) { return Eigen::Vector2f(agent.act(o, true)); });
   INFO("mean return after 12000 steps from a zero actor: " << learned);
   CHECK(learned > -10.0);
+}
+
+TEST_CASE("the critic's warm-up runs its critic-only updates once, when updates begin, and a resume does not repeat it", "[policy][drqv2][checkpoint]") {
+  DrqV2Config config = point_mass_config();
+  config.num_expl_steps = 100;
+  config.num_seed_steps = 100;
+  config.obs_stats_steps = 100;
+  config.actor_update_every_steps = 4;
+  config.target_update_every_steps = 4;
+  DrqV2Config warm = config;
+  warm.critic_warmup_updates = 300;
+  DrqV2<float> plain(config), warmed(warm);
+  PointMass env_p, env_w;
+  std::uint64_t e_p = 0, e_w = 0;
+  Eigen::Vector4f o_p = env_p.reset(0), o_w = env_w.reset(0);
+  // Up to the step before updates begin nothing is updated; the actor is the same in both.
+  train(plain, env_p, e_p, o_p, 99);
+  train(warmed, env_w, e_w, o_w, 99);
+  CHECK(warmed.critic_updates() == 0);
+  CHECK(warmed.actor().params() == plain.actor().params());
+  // At step 100 (due for the critic and the actor) the warm-up's 300 critic updates come first.
+  train(plain, env_p, e_p, o_p, 1);
+  train(warmed, env_w, e_w, o_w, 1);
+  CHECK(plain.critic_updates() == 1);
+  CHECK(warmed.critic_updates() == 301);
+  CHECK(warmed.actor_updates() == plain.actor_updates());
+  CHECK(warmed.actor_updates() == 1);
+  CHECK(warmed.critic1().params() != plain.critic1().params());
+  // The warm-up fits the critic to the buffer: its TD loss on a fresh minibatch is lower.
+  plain.sample_batch();
+  plain.update_critic();
+  warmed.sample_batch();
+  warmed.update_critic();
+  INFO("critic loss without / with the warm-up: " << plain.last_critic_loss() << " / " << warmed.last_critic_loss());
+  CHECK(warmed.last_critic_loss() < plain.last_critic_loss());
+
+  // A run checkpointed after the warm-up and resumed continues as the uninterrupted one.
+  DrqV2<float> a(warm);
+  PointMass env_a;
+  std::uint64_t episode_a = 0;
+  Eigen::Vector4f obs_a = env_a.reset(0);
+  train(a, env_a, episode_a, obs_a, 400);
+  const auto path = temp_path("warmup.ckpt");
+  PointMass env_b;
+  std::uint64_t episode_b = 0;
+  Eigen::Vector4f obs_b = env_b.reset(0);
+  {
+    DrqV2<float> b(warm);
+    train(b, env_b, episode_b, obs_b, 200);
+    b.save_checkpoint(path);
+  }
+  DrqV2<float> resumed(warm);
+  resumed.load_checkpoint(path);
+  train(resumed, env_b, episode_b, obs_b, 200);
+  check_identical(a, resumed);
+  CHECK(a.critic_updates() == 300 + 301);
+}
+
+TEST_CASE("the residual-magnitude term has the gradient of lambda mean ||mask mu||^2 (central differences)", "[policy][drqv2]") {
+  Rng rng(9);
+  const Eigen::Index a = 3, b = 5;
+  Eigen::MatrixXd mu(a, b);
+  for (Eigen::Index k = 0; k < mu.size(); ++k) mu(k) = rng.uniform(-1, 1);
+  const Eigen::Vector3d mask(1, 0, 1);
+  const double lambda = 1.3;
+  Eigen::MatrixXd d_mu = Eigen::MatrixXd::Constant(a, b, -0.5);  // accumulates onto what is there
+  const double loss = residual_magnitude(mu, mask, lambda, d_mu);
+  const auto value = [&](const Eigen::MatrixXd& m) {
+    Eigen::MatrixXd scratch = Eigen::MatrixXd::Zero(a, b);
+    return residual_magnitude(m, mask, lambda, scratch);
+  };
+  double expected = 0.0;
+  for (Eigen::Index j = 0; j < b; ++j) expected += mu(0, j) * mu(0, j) + mu(2, j) * mu(2, j);
+  CHECK(loss == Approx(lambda * expected / b));
+  const double h = 1e-6;
+  for (Eigen::Index k = 0; k < mu.size(); ++k) {
+    Eigen::MatrixXd up = mu, down = mu;
+    up(k) += h;
+    down(k) -= h;
+    CHECK(d_mu(k) + 0.5 == Approx((value(up) - value(down)) / (2 * h)).margin(1e-7));
+  }
+  CHECK((d_mu.row(1).array() == -0.5).all());  // the unmasked axis is left alone
+}
+
+TEST_CASE("with the residual-magnitude term a zero-initialised actor stays nearer zero", "[policy][drqv2][learning]") {
+  const auto trained = [](double lambda) {
+    DrqV2Config config = point_mass_config();
+    config.updates_per_step = 4;
+    config.zero_initial_actor = true;
+    config.actor_residual_penalty = lambda;
+    return trained_on_point_mass(config, 2000);
+  };
+  const auto magnitude = [](DrqV2<float>& agent) { return held_out_mean(agent, [](const Eigen::Vector2f& mu, bool) { return double(mu.norm()); }); };
+  auto plain = trained(0.0), held = trained(50.0);
+  const double plain_size = magnitude(*plain), held_size = magnitude(*held);
+  INFO("mean |action|: " << plain_size << " plain, " << held_size << " with the term");
+  CHECK(held_size < 0.5 * plain_size);
+  CHECK(held->last_residual_loss() > 0.0);
+  CHECK(plain->last_residual_loss() == 0.0);
 }

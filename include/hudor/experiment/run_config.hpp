@@ -21,6 +21,7 @@
 #include "hudor/core/random.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/experiment/start_sets.hpp"
+#include "hudor/pipeline/checkpoint_selection.hpp"
 #include "hudor/pipeline/rewarders.hpp"
 #include "hudor/policy/residual_policy.hpp"
 #include "hudor/retarget/demonstration.hpp"
@@ -110,6 +111,12 @@ struct RunConfig {
   /// DrqV2Config::actor_smoothness: the weight of the actor's temporal smoothness term (0: the
   /// reference's learner).
   double actor_smoothness = 0.0;
+  /// DrqV2Config::critic_warmup_updates: critic-only updates on the exploring episodes before the
+  /// actor's first update (hudor-train --critic-warmup; 0: none, the reference's learner).
+  int critic_warmup_updates = 0;
+  /// DrqV2Config::actor_residual_penalty: the weight of the actor's residual-magnitude term
+  /// (hudor-train --residual-penalty; 0: none, the reference's learner).
+  double residual_penalty = 0.0;
   /// ResidualPolicyConfig::shared_exploration: run.json 'exploration_noise' "shared" (the default:
   /// the exploring episodes shift the explored fingertips together) or "per_axis" (the reference's:
   /// one OU process per fingertip axis). hudor-train --exploration-noise. Chosen with the terminal
@@ -125,6 +132,9 @@ struct RunConfig {
   /// more than between policies. The reference evaluates every 20 episodes on 20.
   int validate_every = 0;
   int validate_episodes = 10;
+  /// Which validated policy replaces the kept one (pipeline::ValidationRule; run.json
+  /// 'validation_rule', absent in earlier runs: highest_mean; hudor-train --validation-rule).
+  pipeline::ValidationRule validation_rule = pipeline::ValidationRule::highest_mean;
   /// The base correction (hudor-train --base-correction RUNS/constant/gap.json; run.json
   /// 'base_correction_m', null for none): a constant correction of the fingertip targets on the
   /// task's exploration mask (robot base frame, m) that every episode of the run, and its
@@ -155,8 +165,9 @@ struct RunConfig {
             {"policy", policy_variant_name(policy)}, {"seed", seed},
             {"explore_episodes", explore_episodes}, {"updates_per_step", updates_per_step},
             {"episode_end", terminal_episode_end ? "terminal" : "bootstrap"}, {"actor_smoothness", actor_smoothness},
+            {"critic_warmup_updates", critic_warmup_updates}, {"residual_penalty", residual_penalty},
             {"exploration_noise", exploration_noise_name(shared_exploration)}, {"validate_every", validate_every},
-            {"validate_episodes", validate_episodes},
+            {"validate_episodes", validate_episodes}, {"validation_rule", pipeline::validation_rule_name(validation_rule)},
             {"base_correction_m", base_correction_m ? nlohmann::json{base_correction_m->x(), base_correction_m->y(), base_correction_m->z()} : nlohmann::json()},
             {"base_correction_episodes", base_correction_episodes}, {"spatial_offset", spatial_offset}, {"fixed_start", fixed_start},
             {"grid_size", grid_size}, {"envs", envs}, {"environment", environment}, {"demo_hash", demo_hash}, {"task_hash", task_hash}, {"robot_hash", robot_hash},
@@ -197,6 +208,12 @@ struct RunConfig {
       c.actor_smoothness = j.value("actor_smoothness", 0.0);  // absent in earlier runs: none
       if (!(c.actor_smoothness >= 0.0) || !std::isfinite(c.actor_smoothness))
         throw ExperimentError(path.string() + ": field 'actor_smoothness' = " + std::to_string(c.actor_smoothness) + " is not finite and non-negative");
+      c.critic_warmup_updates = j.value("critic_warmup_updates", 0);  // absent in earlier runs: none
+      if (c.critic_warmup_updates < 0)
+        throw ExperimentError(path.string() + ": field 'critic_warmup_updates' = " + std::to_string(c.critic_warmup_updates) + " is negative");
+      c.residual_penalty = j.value("residual_penalty", 0.0);  // absent in earlier runs: none
+      if (!(c.residual_penalty >= 0.0) || !std::isfinite(c.residual_penalty))
+        throw ExperimentError(path.string() + ": field 'residual_penalty' = " + std::to_string(c.residual_penalty) + " is not finite and non-negative");
       const std::string noise = j.value("exploration_noise", std::string("per_axis"));  // absent in earlier runs: the reference's
       const std::optional<bool> shared = parse_exploration_noise(noise);
       if (!shared) throw ExperimentError(path.string() + ": field 'exploration_noise' is '" + noise + "', not per_axis or shared");
@@ -206,6 +223,10 @@ struct RunConfig {
       if (c.validate_every < 0 || (c.validate_every > 0 && c.validate_episodes < 1))
         throw ExperimentError(path.string() + ": field 'validate_every' = " + std::to_string(c.validate_every) + " with 'validate_episodes' = " +
                               std::to_string(c.validate_episodes) + ": validation needs every >= 1 and at least 1 episode, or every = 0");
+      const std::string rule = j.value("validation_rule", std::string("highest_mean"));  // absent in earlier runs: the highest mean
+      const std::optional<pipeline::ValidationRule> parsed_rule = pipeline::parse_validation_rule(rule);
+      if (!parsed_rule) throw ExperimentError(path.string() + ": field 'validation_rule' is '" + rule + "', not highest_mean or significant_gain");
+      c.validation_rule = *parsed_rule;
       if (j.contains("base_correction_m") && !j["base_correction_m"].is_null()) {  // absent in earlier runs: none
         const nlohmann::json& b = j["base_correction_m"];
         if (!b.is_array() || b.size() != 3 || !std::all_of(b.begin(), b.end(), [](const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }))
@@ -284,6 +305,8 @@ template <int Tips>
   c.learner.seed = run.seed + 1;
   c.learner.updates_per_step = run.updates_per_step;
   c.learner.actor_smoothness = run.actor_smoothness;
+  c.learner.critic_warmup_updates = run.critic_warmup_updates;
+  c.learner.actor_residual_penalty = run.residual_penalty;
   c.learner.zero_initial_actor = run.base_correction_m.has_value();  // the untrained policy plays the base (deviation 21)
   c.terminal_episode_end = run.terminal_episode_end;
   const bool held = run.policy == PolicyVariant::held;

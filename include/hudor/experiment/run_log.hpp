@@ -268,6 +268,7 @@ struct ValidationMean {
   double mean_measure = 0;
   int successes = 0;
   int episodes = 0;
+  std::vector<double> rewards;  ///< each episode's, in the validation starts' order (what a paired rule compares)
 };
 
 /// The mean of the validation episodes of the policy after `episode` (none: zeros).
@@ -276,6 +277,7 @@ struct ValidationMean {
   m.episode = episode;
   m.episodes = static_cast<int>(episodes.size());
   for (const ValidationEpisode& v : episodes) {
+    m.rewards.push_back(v.reward);
     m.mean_reward += v.reward;
     m.mean_measure += v.measure;
     m.successes += v.success ? 1 : 0;

@@ -200,8 +200,8 @@ class KeptPolicy {
       : window_(config.explore_episodes, k_selection_window), config_(config) {
     for (std::size_t k = 0; k < kept_rewards.size(); ++k) window_.add(static_cast<int>(k) + 1, kept_rewards[k]);
     if (config.validate_every > 0) {
-      validation_.emplace(config.explore_episodes, config.validate_every);
-      for (const ValidationMean& m : kept_validations) validation_->add(m.episode, m.mean_reward);
+      validation_.emplace(config.explore_episodes, config.validate_every, config.validation_rule);
+      for (const ValidationMean& m : kept_validations) validation_->add(m.episode, m.rewards);
     }
   }
 
@@ -212,15 +212,18 @@ class KeptPolicy {
   /// The validations due after `episode` up to `last` (for the ETA).
   [[nodiscard]] int validations_between(int episode, int last) const { return validation_ ? validation_->due_between(episode, last) : 0; }
   /// After a validation: true when its policy is the one to keep now.
-  bool after_validation(const ValidationMean& m) { return validation_->add(m.episode, m.mean_reward); }
+  bool after_validation(const ValidationMean& m) { return validation_->add(m.episode, m.rewards); }
   /// The kept policy's episode (0: none chosen yet; the run's last policy is kept at its end).
   [[nodiscard]] int best_episode() const { return validation_ ? validation_->best_episode() : window_.best_episode(); }
   /// best.json's account of the choice.
   [[nodiscard]] nlohmann::json selection() const {
     if (best_episode() == 0) return {{"selected_by", "last (no full window of learning episodes)"}, {"window", 0}, {"window_mean_reward", 0.0}};
     if (validation_)
-      return {{"selected_by", "the highest mean reward of the policy's mean action on the validation starts"}, {"window", 0},
-              {"validate_every", config_.validate_every}, {"validate_episodes", config_.validate_episodes},
+      return {{"selected_by", config_.validation_rule == pipeline::ValidationRule::significant_gain
+                                  ? "the highest mean reward of the policy's mean action on the validation starts, among the first validated policy and those beating it by a paired t test at 95 %"
+                                  : "the highest mean reward of the policy's mean action on the validation starts"},
+              {"window", 0}, {"validate_every", config_.validate_every}, {"validate_episodes", config_.validate_episodes},
+              {"validation_rule", pipeline::validation_rule_name(config_.validation_rule)},
               {"validation_mean_reward", validation_->best_mean()}};
     return {{"selected_by", "the highest mean training reward over a window of learning episodes"}, {"window", window_.window()},
             {"window_mean_reward", window_.best_mean()}};

@@ -11,8 +11,11 @@
 
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "hudor/core/statistics.hpp"
 #include "hudor/pipeline/error.hpp"
 
 namespace hudor::pipeline {
@@ -62,15 +65,33 @@ class RewardWindowSelector {
   double best_mean_ = 0.0;
 };
 
+/// How a validation replaces the kept policy. highest_mean: a policy whose mean validation reward
+/// is above the kept one's. significant_gain: also, its rewards beat those of the first validated
+/// policy (the untrained one, with a base correction the base alone) on the same starts by a
+/// one-sided paired t test at 95 %, so that a learned policy replaces the base only on a gain the
+/// validation's own spread does not explain (docs/sim_tasks_gap.md, deviation 22).
+enum class ValidationRule { highest_mean, significant_gain };
+
+[[nodiscard]] inline const char* validation_rule_name(ValidationRule r) { return r == ValidationRule::significant_gain ? "significant_gain" : "highest_mean"; }
+[[nodiscard]] inline std::optional<ValidationRule> parse_validation_rule(const std::string& name) {
+  if (name == "highest_mean") return ValidationRule::highest_mean;
+  if (name == "significant_gain") return ValidationRule::significant_gain;
+  return std::nullopt;
+}
+
+/// The paired test's confidence (ValidationRule::significant_gain).
+inline constexpr double k_validation_confidence = 0.95;
+
 /// When to validate a run's policy and which validated policy to keep: at the end of the exploring
 /// episodes (the policy before any update: with a zero-initialised actor the run's base alone) and
 /// every `every` learning episodes after it (episode - explore_episodes a non-negative multiple of
 /// every, episode >= 1), the policy plays its mean action on the validation starts, and the one
-/// with the highest mean reward is kept, so a learned policy is kept only where it beats the
-/// untrained one there.
+/// with the highest mean reward (by `rule`) is kept, so a learned policy is kept only where it
+/// beats the untrained one there.
 class ValidationSelector {
  public:
-  ValidationSelector(int explore_episodes, int every) : explore_episodes_(explore_episodes), every_(every) {
+  ValidationSelector(int explore_episodes, int every, ValidationRule rule = ValidationRule::highest_mean)
+      : explore_episodes_(explore_episodes), every_(every), rule_(rule) {
     if (explore_episodes < 0) throw PipelineError("ValidationSelector: explore_episodes = " + std::to_string(explore_episodes) + " is negative");
     if (every < 1) throw PipelineError("ValidationSelector: every = " + std::to_string(every) + " is below 1");
   }
@@ -87,16 +108,35 @@ class ValidationSelector {
     return last > episode ? validated_by(last) - validated_by(episode) : 0;
   }
 
-  /// Adds the mean validation reward of the policy after episode `episode` (a due one, in
-  /// increasing order); true when it is the best so far (keep this policy now).
-  bool add(int episode, double mean_reward) {
+  /// Adds the validation rewards (one per validation start, in the starts' order, the same starts
+  /// every time) of the policy after episode `episode` (a due one, in increasing order); true when
+  /// it is the policy to keep now.
+  bool add(int episode, const std::vector<double>& rewards) {
     if (!due(episode) || episode <= last_episode_)
       throw PipelineError("ValidationSelector: episode " + std::to_string(episode) + " is not the next validation after episode " +
                           std::to_string(last_episode_) + " (every " + std::to_string(every_) + " after " + std::to_string(explore_episodes_) + ")");
-    if (!std::isfinite(mean_reward)) throw PipelineError("ValidationSelector: episode " + std::to_string(episode) + " has a non-finite validation reward");
+    if (rewards.empty()) throw PipelineError("ValidationSelector: episode " + std::to_string(episode) + " has no validation rewards");
+    double mean = 0;
+    for (const double r : rewards) {
+      if (!std::isfinite(r)) throw PipelineError("ValidationSelector: episode " + std::to_string(episode) + " has a non-finite validation reward");
+      mean += r;
+    }
+    mean /= static_cast<double>(rewards.size());
+    if (!first_rewards_.empty() && rewards.size() != first_rewards_.size())
+      throw PipelineError("ValidationSelector: episode " + std::to_string(episode) + " has " + std::to_string(rewards.size()) +
+                          " validation rewards, the first validation " + std::to_string(first_rewards_.size()));
     last_episode_ = episode;
-    if (best_episode_ > 0 && !(mean_reward > best_mean_)) return false;
-    best_mean_ = mean_reward;
+    if (best_episode_ == 0) {
+      first_rewards_ = rewards;
+    } else {
+      if (!(mean > best_mean_)) return false;
+      if (rule_ == ValidationRule::significant_gain) {
+        if (rewards.size() < 2)
+          throw PipelineError("ValidationSelector: the significant_gain rule needs at least 2 validation starts, episode " + std::to_string(episode) + " has 1");
+        if (!paired_t_test_greater(rewards, first_rewards_, k_validation_confidence).significant) return false;
+      }
+    }
+    best_mean_ = mean;
     best_episode_ = episode;
     return true;
   }
@@ -105,13 +145,16 @@ class ValidationSelector {
   [[nodiscard]] int best_episode() const { return best_episode_; }
   [[nodiscard]] double best_mean() const { return best_mean_; }
   [[nodiscard]] int every() const { return every_; }
+  [[nodiscard]] ValidationRule rule() const { return rule_; }
 
  private:
   int explore_episodes_;
   int every_;
+  ValidationRule rule_;
   int last_episode_ = 0;
   int best_episode_ = 0;
   double best_mean_ = 0.0;
+  std::vector<double> first_rewards_;
 };
 
 }  // namespace hudor::pipeline

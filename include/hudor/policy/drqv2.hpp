@@ -56,10 +56,21 @@ struct DrqV2Config {
   /// noise and pushes a tanh actor to its limits, phase by phase (docs/results.md). 0: none (the
   /// reference's learner).
   double actor_smoothness = 0.0;
+  /// Weight of the actor's residual-magnitude term, lambda mean ||mask * mu(s)||^2 over the
+  /// minibatch, added to the actor's loss -Q (behaviour regularisation toward the zero residual, as
+  /// TD3+BC's toward the data's action; Fujimoto and Gu, NeurIPS 2021): the actor leaves its base
+  /// only where the critic's gradient outweighs it. 0: none (the reference's learner;
+  /// docs/sim_tasks_gap.md deviation 22).
+  double actor_residual_penalty = 0.0;
   /// The actor's output layer starts at zero (nn::Mlp::zero_output_layer), so the untrained policy's
   /// mean action is 0: a residual policy starts as its base (experiment::RunConfig's base
   /// correction, docs/sim_tasks_gap.md deviation 21). false: DrQ-v2's orthogonal initialisation.
   bool zero_initial_actor = false;
+  /// Critic-only updates (each on its own minibatch, each followed by a target update) before the
+  /// first actor update, when updates begin (num_seed_steps): the actor's first steps then follow
+  /// a critic fitted to the exploring episodes, not one fitted alongside it. 0: none (DrQ-v2's and
+  /// the reference's learner; docs/sim_tasks_gap.md deviation 22).
+  std::int64_t critic_warmup_updates = 0;
   bool normalize_observations = true;  ///< z-score observations with running statistics
   std::int64_t obs_stats_steps = 5000;  ///< statistics accumulate over the first steps, then freeze (-1: never)
   std::vector<double> action_mask;     ///< 0/1 per action dimension; empty: all learned
@@ -87,6 +98,9 @@ struct DrqV2Config {
     if (replay_capacity < nstep) throw bad("replay_capacity", std::to_string(replay_capacity), "must hold at least nstep transitions");
     if (num_expl_steps < 0) throw bad("num_expl_steps", std::to_string(num_expl_steps), "must be non-negative");
     if (num_seed_steps < 0) throw bad("num_seed_steps", std::to_string(num_seed_steps), "must be non-negative");
+    if (!(actor_residual_penalty >= 0) || !std::isfinite(actor_residual_penalty))
+      throw bad("actor_residual_penalty", std::to_string(actor_residual_penalty), "must be finite and non-negative");
+    if (critic_warmup_updates < 0) throw bad("critic_warmup_updates", std::to_string(critic_warmup_updates), "must be non-negative");
     if (update_every_steps < 1) throw bad("update_every_steps", std::to_string(update_every_steps), "must be at least 1");
     if (updates_per_step < 1) throw bad("updates_per_step", std::to_string(updates_per_step), "must be at least 1");
     if (actor_update_every_steps < 1)
@@ -115,6 +129,22 @@ double temporal_smoothness(const Mu& mu, const MuNext& mu_next, const Mask& mask
   d_mu += d_mu_next;
   d_mu_next = -d_mu_next;
   return loss;
+}
+
+/// The actor's residual-magnitude term (DrqV2Config::actor_residual_penalty) over a minibatch of B
+/// actions: returns lambda / B sum_j ||mask * mu_j||^2 and adds its gradient to d_mu (action x B).
+template <class Mu, class Mask, class DMu>
+double residual_magnitude(const Mu& mu, const Mask& mask, double lambda, DMu&& d_mu) {
+  using Scalar = typename Mu::Scalar;
+  const auto b = static_cast<double>(mu.cols());
+  double loss = 0.0;
+  for (Eigen::Index j = 0; j < mu.cols(); ++j)
+    for (Eigen::Index i = 0; i < mu.rows(); ++i) {
+      const double m = static_cast<double>(mask[i] * mu(i, j));
+      loss += m * m;
+      d_mu(i, j) += static_cast<Scalar>(2.0 * lambda / b * m);
+    }
+  return lambda * loss / b;
 }
 
 /// The DrQ-v2 learner. act() picks an action in [-1, 1]^action_dim; observe() stores a
@@ -168,6 +198,7 @@ class DrqV2 {
   [[nodiscard]] double last_actor_loss() const { return actor_loss_; }
   /// The smoothness term of the last actor update (0 without it), part of last_actor_loss().
   [[nodiscard]] double last_smoothness_loss() const { return smoothness_loss_; }
+  [[nodiscard]] double last_residual_loss() const { return residual_loss_; }
 
   /// The action for a raw observation, in [-1, 1]^action_dim (masked entries 0). eval: the
   /// actor's mean. Otherwise uniform random before num_expl_steps, then mean + std(step) N(0, 1)
@@ -229,6 +260,7 @@ class DrqV2 {
     replay_.add(obs, action, static_cast<Scalar>(reward), next_obs, terminal, episode_end);
     ++step_;
     if (step_ < config_.num_seed_steps || replay_.num_sampleable() == 0) return;
+    if (critic_updates_ == 0) warm_up_critic();  // critic_updates_ is checkpointed: a resume does not repeat it
     const bool critic_due = step_ % config_.update_every_steps == 0;
     const bool actor_due = step_ % config_.actor_update_every_steps == 0;
     const bool target_due = step_ % config_.target_update_every_steps == 0;
@@ -283,7 +315,8 @@ class DrqV2 {
 
   /// Actor step on the current minibatch: L = -mean min(Q1, Q2)(s, clip-noised pi(s)), the noise
   /// passing the gradient straight through (as DrQ-v2's TruncatedNormal), plus the smoothness term
-  /// lambda mean ||mu(s) - mu(s')||^2 (DrqV2Config::actor_smoothness), its gradient through both.
+  /// lambda mean ||mu(s) - mu(s')||^2 (DrqV2Config::actor_smoothness), its gradient through both,
+  /// and the residual-magnitude term lambda mean ||mask mu(s)||^2 (DrqV2Config::actor_residual_penalty).
   void update_actor() {
     const Eigen::Index b = batch_.size;
     const Eigen::Index a = config_.action_dim;
@@ -317,9 +350,23 @@ class DrqV2 {
                                              daction_.leftCols(b), daction_.middleCols(b, b));
       actor_loss_ += smoothness_loss_;
     }
+    residual_loss_ = 0.0;
+    if (config_.actor_residual_penalty > 0.0) {
+      residual_loss_ = residual_magnitude(actor_.output(n).leftCols(b), mask_, config_.actor_residual_penalty, daction_.leftCols(b));
+      actor_loss_ += residual_loss_;
+    }
     actor_.backward(daction_.leftCols(n), true, false);
     actor_opt_.step(actor_.params(), actor_.grads());
     ++actor_updates_;
+  }
+
+  /// DrqV2Config::critic_warmup_updates critic-only updates, each followed by a target update.
+  void warm_up_critic() {
+    for (std::int64_t k = 0; k < config_.critic_warmup_updates; ++k) {
+      sample_batch();
+      update_critic();
+      update_targets();
+    }
   }
 
   /// Polyak averaging of both target critics.
@@ -516,6 +563,7 @@ class DrqV2 {
   double critic_loss_ = 0.0;
   double actor_loss_ = 0.0;
   double smoothness_loss_ = 0.0;
+  double residual_loss_ = 0.0;
   Vector action_;
   Matrix target_q_;
   Matrix dq1_;

@@ -142,7 +142,9 @@ class ReplayBuffer {
   void add(const Eigen::MatrixBase<O>& obs, const Eigen::MatrixBase<A>& action, Scalar reward,
            const Eigen::MatrixBase<N>& next_obs, bool terminal, bool episode_end) {
     obs_.col(head_) = obs;
-    action_.col(head_) = action;
+    // Element by element: Eigen's packet path of a column copy from a fixed 2-vector, a path the size
+    // never takes, draws GCC 12's -Warray-bounds where observe() is inlined into a caller.
+    for (Eigen::Index i = 0; i < action_.rows(); ++i) action_(i, head_) = action(i);
     reward_[head_] = reward;
     next_obs_.col(head_) = next_obs;
     flags_[head_] = static_cast<std::uint8_t>((terminal ? k_terminal : 0) | (terminal || episode_end ? k_episode_end : 0));
