@@ -81,14 +81,18 @@ TEST_CASE("hudor-gap plays dev starts and writes its grid for hudor-eval's const
   // A training run around the constant (hudor-train --base-correction, deviation 21): run.json and
   // the evaluation's row carry the correction and the grid's episodes, the run's budget beside its own.
   const fs::path runs = scratch / "runs";
+  // With deviation 22's learner settings, which run.json records.
   const Run t = run(quoted(HUDOR_TRAIN_EXE) + " --demo " + quoted(demo) + " --out " + quoted(runs / "hudor") + " --episodes 1 --explore-episodes 1 --quiet" +
-                        " --base-correction " + quoted(grid),
+                        " --base-correction " + quoted(grid) + " --critic-warmup 20 --residual-penalty 1 --validation-rule significant_gain",
                     scratch);
   INFO("stderr: " << t.err);
   REQUIRE(t.exit_code == 0);
   const nlohmann::json config = nlohmann::json::parse(read_text(runs / "hudor" / "run.json"));
   CHECK(config.at("base_correction_m") == j.at("best_reward").at("correction_m"));
   CHECK(config.at("base_correction_episodes") == 9);
+  CHECK(config.at("critic_warmup_updates") == 20);
+  CHECK(config.at("residual_penalty") == 1.0);
+  CHECK(config.at("validation_rule") == "significant_gain");
   const Run based = run(quoted(HUDOR_EVAL_EXE) + " --demo " + quoted(demo) + " --runs " + quoted(runs) + " --methods hudor --starts dev --configs 1 --json", scratch);
   INFO("stderr: " << based.err);
   REQUIRE(based.exit_code == 0);
