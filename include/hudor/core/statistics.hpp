@@ -3,6 +3,7 @@
 // through the regularised incomplete beta function, and its quantile by bisection on the CDF), and
 // the one-sided paired t test built on them. Tested against published table values.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <stdexcept>
