@@ -50,6 +50,19 @@ cv::Mat square_frame(double x, double y) {
   return frame;
 }
 
+// square_frame with an 80 x 30 px green checkerboard (the object's support) whose top-left corner is at (sx, sy).
+cv::Mat supported_frame(double x, double y, double sx, double sy) {
+  cv::Mat frame = square_frame(x, y);
+  const int cell = 10;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 8; ++c) {
+      const cv::Scalar colour = (r + c) % 2 ? cv::Scalar(120, 240, 90) : cv::Scalar(60, 200, 40);
+      cv::rectangle(frame, cv::Rect(static_cast<int>(std::lround(sx)) + c * cell, static_cast<int>(std::lround(sy)) + r * cell, cell, cell), colour,
+                    cv::FILLED);
+    }
+  return frame;
+}
+
 // Tracks of `frames` frames and `points` points, point n of frame t at base_n + velocity * t.
 PointTracksf moving_tracks(int frames, int points, Eigen::Vector2f velocity) {
   PointTracksf tracks(frames, points);
@@ -122,6 +135,45 @@ TEST_CASE("the observer's motion of a translating object is the translation over
   const PointTracksf tracks = observer.tracks();
   CHECK(tracks.num_frames() == 8);
   CHECK_THROWS_AS(observer.add(square_frame(90, 90)), pl::PipelineError);  // past max_frames
+}
+
+TEST_CASE("with a support, the observer measures the object's motion relative to the support's image translation") {
+  using Rigid = hudor::tracking::RigidObjectTracker;
+  pl::ObjectObserverOptions options = blue_options();
+  options.support_mask_hsv = hudor::tracking::parse_hsv_range("50,100,80:80,255,255");
+  // Object and support pushed together by (5, 2) px a frame: no motion of the object on its support.
+  pl::ObjectObserver<Rigid> together(Rigid{}, options, 6, Rigid{});
+  together.begin(supported_frame(40, 60, 30, 130), "together");
+  for (int t = 1; t < 6; ++t) {
+    together.add(supported_frame(40 + 5 * t, 60 + 2 * t, 30 + 5 * t, 130 + 2 * t));
+    INFO("frame " << t);
+    CHECK(together.support_shift_px().x() == Approx(5.0 * t).margin(0.5));
+    CHECK(together.support_shift_px().y() == Approx(2.0 * t).margin(0.5));
+    CHECK(std::abs(together.motion().x()) < 0.5 / k_size);
+    CHECK(std::abs(together.motion().y()) < 0.5 / k_size);
+  }
+  // The tracks are the object's positions less the support's shift: every frame near the first's.
+  const PointTracksf relative = together.tracks();
+  for (int t = 1; t < relative.num_frames(); ++t) CHECK((relative.frame(t) - relative.frame(0)).cwiseAbs().maxCoeff() < 0.5f);
+
+  // The support still, the object moving: the motion is the object's, as without a support.
+  pl::ObjectObserver<Rigid> on_support(Rigid{}, options, 6, Rigid{});
+  on_support.begin(supported_frame(40, 60, 30, 130), "on support");
+  for (int t = 1; t < 6; ++t) on_support.add(supported_frame(40 + 6 * t, 60 - 3 * t, 30, 130));
+  CHECK(on_support.support_shift_px().norm() < 0.5f);
+  CHECK(on_support.motion().x() == Approx(30.0 / k_size).margin(0.5 / k_size));
+  CHECK(on_support.motion().y() == Approx(-15.0 / k_size).margin(0.5 / k_size));
+  // A rebase moves the support's reference to that frame too.
+  on_support.rebase();
+  CHECK(on_support.support_shift_px().norm() < 1e-6f);
+  CHECK(on_support.motion().norm() < 1e-6f);
+
+  // A support mask without a tracker (or a tracker without a mask) is refused, and a support
+  // missing from the first frame names its field.
+  CHECK_THROWS_WITH((pl::ObjectObserver<Rigid>(Rigid{}, options, 6)), Catch::Contains("support_mask_hsv"));
+  CHECK_THROWS_AS((pl::ObjectObserver<Rigid>(Rigid{}, blue_options(), 6, Rigid{})), pl::PipelineError);
+  pl::ObjectObserver<Rigid> missing(Rigid{}, options, 6, Rigid{});
+  CHECK_THROWS_WITH(missing.begin(square_frame(40, 60), "episode 3"), Catch::Contains("episode 3") && Catch::Contains("support_mask_hsv"));
 }
 
 TEST_CASE("an object missing from the first frame is refused, naming the episode and the mask field") {

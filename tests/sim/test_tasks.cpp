@@ -88,6 +88,15 @@ TEST_CASE("a task's optional policy and training settings load, default when abs
   refused("training.updates_per_step", 0);
   refused("training.updates_per_step", 65);
   refused("training.episode_end", "never");
+  refused("object.support_mask_hsv", 7);
+}
+
+TEST_CASE("the music box's lid is measured on its box: only its task file names a support mask", "[sim][tasks]") {
+  for (const char* name : sim::k_task_names) {
+    INFO(name);
+    const auto task = description(name);
+    CHECK(task.support_mask_hsv.has_value() == (std::string(name) == "music_box_opening"));
+  }
 }
 
 TEST_CASE("initial object poses are drawn over the task's area and depend on the seed", "[sim][tasks]") {

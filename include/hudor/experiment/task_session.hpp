@@ -126,20 +126,12 @@ class TaskSession {
         q_home_(q_home) {
     if (!env_) throw ExperimentError("TaskSession: no environment");
     const std::filesystem::path& object_file = options.object_file.empty() ? task_file_ : options.object_file;
-    try {
-      observer_options_.mask_hsv = tracking::parse_hsv_range(description_.mask_hsv);
-    } catch (const hudor::Error& e) {
-      throw ExperimentError(object_file.string() + ": field 'object.mask_hsv': " + e.what());
-    }
     observer_options_.grid_size = options.grid_size;
     observer_options_.points = reward_settings().points;  // the observation's motion scores the rewards' points
     human_observer_options_ = observer_options_;
+    set_masks(observer_options_, description_, object_file);
     human_surface_height_m_ = definition.human_object ? definition.human_object->object_surface_height_m : description_.object_surface_height_m;
-    try {
-      human_observer_options_.mask_hsv = tracking::parse_hsv_range(definition.human_object ? definition.human_object->mask_hsv : description_.mask_hsv);
-    } catch (const hudor::Error& e) {
-      throw ExperimentError(task_file_.string() + ": field 'object.mask_hsv': " + e.what());
-    }
+    set_masks(human_observer_options_, definition.human_object ? *definition.human_object : description_, task_file_);
     safety_ = std::make_unique<env::SafetyLayer<Env>>(*env_, safety_limits(*env_));
     // a_r: the demonstration aligned at the control rate, in the robot base frame (the rollout
     // solves the IK of each step itself).
@@ -194,12 +186,13 @@ class TaskSession {
   [[nodiscard]] const pipeline::ObjectObserverOptions& observer_options() const { return observer_options_; }
   /// A tracker for one video: a rollout's, or with human the human video's (the task's own object
   /// when TaskSessionOptions::object_file sets a new one in the robot's scene).
-  [[nodiscard]] Tracker make_tracker(bool human = false) const {
-    tracking::MaskGuidedOptions options;
-    options.mask_hsv = (human ? human_observer_options_ : observer_options_).mask_hsv;
-    options.restart_grid = observer_options_.grid_size;
-    options.colour_table = options_.colour_table;
-    return Tracker(options);
+  [[nodiscard]] Tracker make_tracker(bool human = false) const { return tracker_of((human ? human_observer_options_ : observer_options_).mask_hsv); }
+  /// The object observer of one video (make_tracker's), with the support's tracker when the task has one.
+  [[nodiscard]] pipeline::ObjectObserver<Tracker> make_observer(int max_frames, bool human = false) const {
+    const pipeline::ObjectObserverOptions& observed = human ? human_observer_options_ : observer_options_;
+    std::optional<Tracker> support;
+    if (observed.support_mask_hsv) support.emplace(tracker_of(*observed.support_mask_hsv));
+    return pipeline::ObjectObserver<Tracker>(tracker_of(observed.mask_hsv), observed, max_frames, std::move(support));
   }
 
   /// The reward settings of the task description.
@@ -272,7 +265,7 @@ class TaskSession {
       plan_.correction_m = correction_m;
       plan_.target_policy = target_policy;
       ik_.emplace(session.ik(objects));
-      observer_.emplace(session.make_tracker(), session.observer_options_, session.steps());
+      observer_.emplace(session.make_observer(session.steps()));
       stepper_.emplace(*session.safety_, plan_, *ik_, *observer_, [this](const Env& env) { session_.judge_.observe(env, trace_); }, what_);
     }
     SteppedEpisode(const SteppedEpisode&) = delete;
@@ -331,6 +324,8 @@ class TaskSession {
 
   /// The tracker's estimate of how far the object moved in an episode: its points' centroid in the
   /// first and the last frame, back-projected onto the object's surface plane (world frame, m).
+  /// With a support (object.support_mask_hsv) the tracks, and so this, are relative to the support's
+  /// image translation: how far the object moved on it.
   [[nodiscard]] Eigen::Vector3d tracked_displacement_m(const pipeline::RolloutRecord<Robot>& rollout) const {
     const tracking::PointTracksf& tracks = rollout.tracks;
     if (tracks.num_frames() < 2 || tracks.num_points() == 0) return Eigen::Vector3d::Zero();
@@ -379,13 +374,38 @@ class TaskSession {
                                            human ? human_surface_height_m_ : description_.object_surface_height_m);
   }
 
+  /// The tracker of a body of colour hsv.
+  [[nodiscard]] Tracker tracker_of(const tracking::HsvRange& hsv) const {
+    tracking::MaskGuidedOptions options;
+    options.mask_hsv = hsv;
+    options.restart_grid = observer_options_.grid_size;
+    options.colour_table = options_.colour_table;
+    return Tracker(options);
+  }
+
+  /// The object's and the support's colour masks of a task description read from file.
+  static void set_masks(pipeline::ObjectObserverOptions& options, const sim::TaskDescription& description, const std::filesystem::path& file) {
+    try {
+      options.mask_hsv = tracking::parse_hsv_range(description.mask_hsv);
+    } catch (const hudor::Error& e) {
+      throw ExperimentError(file.string() + ": field 'object.mask_hsv': " + e.what());
+    }
+    options.support_mask_hsv.reset();
+    if (!description.support_mask_hsv) return;
+    try {
+      options.support_mask_hsv = tracking::parse_hsv_range(*description.support_mask_hsv);
+    } catch (const hudor::Error& e) {
+      throw ExperimentError(file.string() + ": field 'object.support_mask_hsv': " + e.what());
+    }
+  }
+
   void build_human_reference() {
     // Every video frame from the first (the hand still away) is tracked; the control steps' frames
     // are kept, the first of them as frame 0.
     vision::DemonstrationFrameReader reader(options_.demo_dir, demo_);
     const std::string what = options_.demo_dir.string() + " (human video)";
     const std::vector<int>& wanted = aligned_.frame_index;
-    pipeline::ObjectObserver<Tracker> observer(make_tracker(true), human_observer_options_, static_cast<int>(wanted.size()));
+    pipeline::ObjectObserver<Tracker> observer = make_observer(static_cast<int>(wanted.size()), true);
     std::vector<cv::Mat> frames;
     std::size_t next = 0;
     for (int k = 0; next < wanted.size(); ++k) {

@@ -5,8 +5,16 @@
 // features the residual policy sees (the object's centroid and its motion since the first frame,
 // both normalised by the image size). Also: where a detected object sits on the table, for the
 // spatial-generalisation offset.
+//
+// Optionally a support: the body the object moves against (the music box's box under its lid).
+// Its own colour mask gives its own points, a second tracker follows them, and the object's
+// tracks are kept relative to the support's image translation since the first frame (each
+// frame's object points minus the shift of the support points' centroid): the object's motion
+// on its support, which a push of the whole body does not produce. Rotation terms are unchanged
+// by a common shift.
 
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -30,22 +38,32 @@ struct ObjectObserverOptions {
   int min_mask_pixels = 50;     ///< a smaller first-frame mask means the object was not found
   /// The points of the observation's motion, the rewards' selection (RewardSettings::points).
   reward::PointSelection points{};
+  /// The support's colour-mask prompt (the task's object.support_mask_hsv); unset: no support,
+  /// the tracks are the object's image positions.
+  std::optional<tracking::HsvRange> support_mask_hsv;
 };
+
+/// The mask of `hsv` in a first frame (BGR); throws PipelineError naming `what`, the body
+/// ("object", "support") and its task field when it holds fewer than min_pixels pixels.
+[[nodiscard]] inline cv::Mat colour_mask(const cv::Mat& bgr, const tracking::HsvRange& hsv, int min_pixels, const std::string& what,
+                                         const std::string& body, const std::string& field) {
+  cv::Mat mask;
+  try {
+    mask = tracking::HsvSegmenter(hsv).segment(bgr);
+  } catch (const hudor::Error& e) {
+    throw PipelineError(what + ": the " + body + " is not in view or field '" + field + "' misses it: " + e.what());
+  }
+  const int pixels = cv::countNonZero(mask);
+  if (pixels < min_pixels)
+    throw PipelineError(what + ": the " + body + " mask of the first frame has " + std::to_string(pixels) + " pixels (fewer than " +
+                        std::to_string(min_pixels) + "): the " + body + " is not in view or field '" + field + "' misses it");
+  return mask;
+}
 
 /// The object mask of a first frame (BGR); throws PipelineError naming `what` when it holds fewer
 /// than min_mask_pixels pixels (the object is not in view, or the prompt is wrong).
 [[nodiscard]] inline cv::Mat object_mask(const cv::Mat& bgr, const ObjectObserverOptions& options, const std::string& what) {
-  cv::Mat mask;
-  try {
-    mask = tracking::HsvSegmenter(options.mask_hsv).segment(bgr);
-  } catch (const hudor::Error& e) {
-    throw PipelineError(what + ": the object is not in view or field 'mask_hsv' misses it: " + e.what());
-  }
-  const int pixels = cv::countNonZero(mask);
-  if (pixels < options.min_mask_pixels)
-    throw PipelineError(what + ": the object mask of the first frame has " + std::to_string(pixels) + " pixels (fewer than " +
-                        std::to_string(options.min_mask_pixels) + "): the object is not in view or field 'mask_hsv' misses it");
-  return mask;
+  return colour_mask(bgr, options.mask_hsv, options.min_mask_pixels, what, "object", "mask_hsv");
 }
 
 /// The mask's centroid (px).
@@ -71,25 +89,31 @@ struct ObjectObserverOptions {
 
 /// Follows one object through an episode with Tracker (a tracking::PointTracker on BGR cv::Mat).
 /// begin() finds the object and starts the tracks; add() tracks the next frame. The tracks and
-/// the per-frame features are preallocated for max_frames.
+/// the per-frame features are preallocated for max_frames. With options.support_mask_hsv set, the
+/// support's tracker (support_tracker) follows the support, and the tracks are relative to it.
 template <tracking::PointTracker Tracker>
 class ObjectObserver {
  public:
-  ObjectObserver(Tracker tracker, ObjectObserverOptions options, int max_frames)
-      : tracker_(std::move(tracker)), options_(std::move(options)), max_frames_(max_frames) {
+  ObjectObserver(Tracker tracker, ObjectObserverOptions options, int max_frames, std::optional<Tracker> support_tracker = std::nullopt)
+      : tracker_(std::move(tracker)), support_tracker_(std::move(support_tracker)), options_(std::move(options)), max_frames_(max_frames) {
     if (max_frames < 1) throw PipelineError("ObjectObserver: max_frames = " + std::to_string(max_frames) + " must be at least 1");
     if (options_.grid_size < 2) throw PipelineError("ObjectObserverOptions: field 'grid_size' = " + std::to_string(options_.grid_size));
+    if (options_.support_mask_hsv.has_value() != support_tracker_.has_value())
+      throw PipelineError(options_.support_mask_hsv ? "ObjectObserver: field 'support_mask_hsv' is set but no support tracker was given"
+                                                    : "ObjectObserver: a support tracker was given without field 'support_mask_hsv'");
   }
 
   /// Finds the object in the first frame (BGR) and starts the tracks; `what` names the episode in errors.
   void begin(const cv::Mat& first_bgr, const std::string& what) {
     const cv::Mat mask = object_mask(first_bgr, options_, what);
     centroid_px_ = mask_centroid_px(mask);
-    const Eigen::Matrix2Xf queries = tracking::grid_query_points(mask, options_.grid_size);
-    if (queries.cols() < options_.points.min_visible_points)
-      throw PipelineError(what + ": " + std::to_string(queries.cols()) + " query points on the object, fewer than " +
-                          std::to_string(options_.points.min_visible_points) + " (raise field 'grid_size')");
+    const Eigen::Matrix2Xf queries = query_points(mask, what, "object");
     tracker_.initialize(first_bgr, queries);
+    if (support_tracker_) {
+      const cv::Mat support = colour_mask(first_bgr, *options_.support_mask_hsv, options_.min_mask_pixels, what, "support", "support_mask_hsv");
+      support_tracker_->initialize(first_bgr, query_points(support, what, "support"));
+      support_start_ = support_tracker_->positions().rowwise().mean();
+    }
     width_ = first_bgr.cols;
     height_ = first_bgr.rows;
     tracks_ = tracking::PointTracksf(max_frames_, static_cast<int>(queries.cols()));
@@ -104,14 +128,16 @@ class ObjectObserver {
   void add(const cv::Mat& bgr, bool record_frame = true) {
     if (record_frame && frames_ >= max_frames_) throw PipelineError(what_ + ": more than " + std::to_string(max_frames_) + " frames to track");
     tracker_.update(bgr);
+    if (support_tracker_) support_tracker_->update(bgr);
     if (record_frame) record();
   }
 
   /// Restarts the record at the latest tracked frame, which becomes frame 0 (the motion's
   /// reference): the object is found and tracked from an unoccluded view, and the episode starts
-  /// once the hand has arrived.
+  /// once the hand has arrived. The support's reference moves to this frame too.
   void rebase() {
     frames_ = 0;
+    if (support_tracker_) support_start_ = support_tracker_->positions().rowwise().mean();
     record();
   }
 
@@ -124,6 +150,8 @@ class ObjectObserver {
   }
   [[nodiscard]] int frames() const { return frames_; }
   [[nodiscard]] int num_points() const { return tracks_.num_points(); }
+  /// The support's image translation (px) of the latest frame since the first (zero without a support).
+  [[nodiscard]] const Eigen::Vector2f& support_shift_px() const { return support_shift_; }
   /// The first frame's mask centroid (px).
   [[nodiscard]] const Eigen::Vector2d& first_centroid_px() const { return centroid_px_; }
   /// The centroid of the latest frame's point estimates, normalised by the image size (x / width, y / height).
@@ -140,13 +168,23 @@ class ObjectObserver {
   }
 
  private:
+  /// The query grid of a first frame's mask of `body`; throws PipelineError when it has too few points.
+  [[nodiscard]] Eigen::Matrix2Xf query_points(const cv::Mat& mask, const std::string& what, const std::string& body) const {
+    Eigen::Matrix2Xf queries = tracking::grid_query_points(mask, options_.grid_size);
+    if (queries.cols() < options_.points.min_visible_points)
+      throw PipelineError(what + ": " + std::to_string(queries.cols()) + " query points on the " + body + ", fewer than " +
+                          std::to_string(options_.points.min_visible_points) + " (raise field 'grid_size')");
+    return queries;
+  }
+
   void record() {
     const int t = frames_++;
-    tracks_.frame(t) = tracker_.positions();
+    if (support_tracker_) support_shift_ = support_tracker_->positions().rowwise().mean() - support_start_;
+    tracks_.frame(t) = tracker_.positions().colwise() - support_shift_;
     tracks_.visible.row(t) = tracker_.visible().transpose();
     // The centroid of every point's estimate: occluded points at the tracker's estimates (the rigid
     // tracker carries them with the object's fitted motion), as the rewards score them.
-    const Eigen::Vector2f mean = tracker_.positions().rowwise().mean();
+    const Eigen::Vector2f mean = tracks_.frame(t).rowwise().mean();
     centroid_ = Eigen::Vector2f(mean.x() / static_cast<float>(width_), mean.y() / static_cast<float>(height_));
     // The motion of this frame against the first, whose sums are prepared once per record.
     if (t == 0) reward::set_first_frame(tracks_, 0, motion_options(), workspace_);
@@ -157,6 +195,7 @@ class ObjectObserver {
   }
 
   Tracker tracker_;
+  std::optional<Tracker> support_tracker_;
   ObjectObserverOptions options_;
   int max_frames_;
   int frames_ = 0;
@@ -165,6 +204,7 @@ class ObjectObserver {
   tracking::PointTracksf tracks_;
   reward::MotionWorkspace<float> workspace_;
   Eigen::Vector2d centroid_px_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2f support_start_ = Eigen::Vector2f::Zero(), support_shift_ = Eigen::Vector2f::Zero();
   Eigen::Vector2f centroid_ = Eigen::Vector2f::Zero();
   Eigen::Vector3f motion_ = Eigen::Vector3f::Zero();
   bool motion_ok_ = true;

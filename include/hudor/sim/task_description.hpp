@@ -53,6 +53,9 @@ struct TaskDescription {
   std::string object_body;  // the MuJoCo body whose motion the reward tracks
   Eigen::Vector3d object_rgb = Eigen::Vector3d::Zero();  // its colour (0..1), distinct per task
   std::string mask_hsv;                 // the colour-mask prompt, "h,s,v:h,s,v" (OpenCV HSV, H 0-180)
+  // The colour-mask prompt of the body the object moves against (optional object.support_mask_hsv):
+  // the object's motion is measured relative to it (pipeline::ObjectObserverOptions::support_mask_hsv).
+  std::optional<std::string> support_mask_hsv;
   double object_surface_height_m = 0.0; // height of the object's visible top above the table
   // A new object in the task's scene (optional, card_sliding and bread_picking: the paper's Fig. 5),
   // each unset field the scene's own: its shape, its full size along x, y, z (m; a cylinder's x
@@ -209,6 +212,7 @@ inline void read_object_override(const nlohmann::json& j, const std::string& fil
   d.object_rgb = task_vector<3>(j, "object.rgb", file);
   for (int i = 0; i < 3; ++i) internal::check_range(d.object_rgb[i], "object.rgb[" + std::to_string(i) + "]", 0.0, 1.0, "", file);
   d.mask_hsv = task_field<std::string>(j, "object.mask_hsv", file);
+  if (j.at("object").contains("support_mask_hsv")) d.support_mask_hsv = task_field<std::string>(j, "object.support_mask_hsv", file);
   d.object_surface_height_m = task_field<double>(j, "object.surface_height_m", file);
   internal::check_range(d.object_surface_height_m, "object.surface_height_m", 0.0, TaskBounds::surface_height_m, "m", file);
   read_object_override(j, file, d);

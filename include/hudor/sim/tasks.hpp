@@ -415,12 +415,14 @@ class MusicBoxOpeningTask : public SimTask {
   static constexpr double half_x = 0.045, half_y = 0.055, half_z = 0.025, mass = 0.2;
   static constexpr double lip = 0.02, lid_half_y = 0.038, lid_half_thickness = 0.006;
   static constexpr double lid_length = 2 * half_x + lip;
+  inline static const Eigen::Vector3d box_rgb{0.1, 0.55, 0.25};  ///< green, the lid's support (object.support_mask_hsv)
 
   [[nodiscard]] SceneContent scene_content() const override {
     using internal::fmt;
     SceneContent c;
-    c.asset_xml = "    <material name=\"music_box\" rgba=\"0.1 0.55 0.25 1\" specular=\"0\"/>\n" +
-                  internal::speckled_material("music_box_lid", description().object_rgb);
+    // Both speckled, as a real box is textured: a point tracker follows the box too (the task's
+    // object.support_mask_hsv), not only the lid.
+    c.asset_xml = internal::speckled_material("music_box", box_rgb) + internal::speckled_material("music_box_lid", description().object_rgb);
     c.worldbody_xml =
         "    <body name=\"music_box\" pos=\"0 0 " + fmt(half_z) + "\"><freejoint/>\n"
         "      <geom name=\"music_box\" type=\"box\" size=\"" + fmt(half_x) + " " + fmt(half_y) + " " + fmt(half_z) +
