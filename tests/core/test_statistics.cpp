@@ -1,8 +1,11 @@
 // Student's t distribution (core/statistics.hpp) against published table values (the quantiles of
 // any statistics table, e.g. NIST/SEMATECH's e-Handbook, section 1.3.6.7.2, to 3 decimals) and
-// closed forms (df = 1: Cauchy, df = 2: t / sqrt(2 + t^2)), and the paired test on hand-worked data.
+// closed forms (df = 1: Cauchy, df = 2: t / sqrt(2 + t^2)), the paired test on hand-worked data, and
+// the Wilson interval against its score equation and published values.
 
+#include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -49,4 +52,31 @@ TEST_CASE("the paired t test: a consistent small gain is significant, a larger n
   CHECK(hudor::paired_t_test_greater({2, 3}, {1, 2}, 0.95).significant);
   CHECK_FALSE(hudor::paired_t_test_greater({1, 2}, {1, 2}, 0.95).significant);
   CHECK_THROWS_WITH(hudor::paired_t_test_greater({1, 2, 3}, {1, 2}, 0.95), Catch::Contains("3 and 2 samples"));
+}
+
+TEST_CASE("the Wilson interval solves its score equation and matches published values") {
+  // 0 of 10: [0, z^2 / (n + z^2)] = [0, 0.2775]; 7 of 10: [0.3968, 0.8922] (worked by hand); Newcombe
+  // (1998, Stat. Med. 17, table II, method 3): 0 of 20 [0, 0.1611], 1 of 29 [0.0061, 0.1718].
+  const auto none = hudor::wilson_interval(0, 10);
+  CHECK(none[0] == Approx(0.0).margin(1e-15));
+  CHECK(none[1] == Approx(0.27753).margin(1e-5));
+  const auto seven = hudor::wilson_interval(7, 10);
+  CHECK(seven[0] == Approx(0.3968).margin(1e-4));
+  CHECK(seven[1] == Approx(0.8922).margin(1e-4));
+  CHECK(hudor::wilson_interval(0, 20)[1] == Approx(0.1611).margin(1e-4));
+  CHECK(hudor::wilson_interval(1, 29)[0] == Approx(0.0061).margin(1e-4));
+  CHECK(hudor::wilson_interval(1, 29)[1] == Approx(0.1718).margin(1e-4));
+  // Both ends of k of n satisfy (k/n - p)^2 = z^2 p (1 - p) / n.
+  const double z = 1.959963984540054;
+  for (const auto& [k, n] : {std::pair<long, long>{1, 2}, {18, 30}, {29, 30}, {3, 7}}) {
+    const auto ci = hudor::wilson_interval(k, n);
+    for (const double p : ci) {
+      const double phat = static_cast<double>(k) / static_cast<double>(n);
+      CHECK((phat - p) * (phat - p) == Approx(z * z * p * (1 - p) / static_cast<double>(n)).margin(1e-12));
+    }
+    CHECK(ci[0] < static_cast<double>(k) / static_cast<double>(n));
+    CHECK(ci[1] > static_cast<double>(k) / static_cast<double>(n));
+  }
+  // No trials: the whole range.
+  CHECK(hudor::wilson_interval(0, 0) == std::array<double, 2>{0.0, 1.0});
 }

@@ -1,9 +1,11 @@
 #pragma once
 // Small statistics the experiments need, with no dependency: Student's t distribution (its CDF
-// through the regularised incomplete beta function, and its quantile by bisection on the CDF), and
-// the one-sided paired t test built on them. Tested against published table values.
+// through the regularised incomplete beta function, and its quantile by bisection on the CDF), the
+// one-sided paired t test built on them, and the Wilson score interval of a success count (the
+// evaluation rows' successes_ci95). Tested against published table values.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <stdexcept>
@@ -111,6 +113,15 @@ struct PairedTTest {
   r.critical_t = student_t_quantile(confidence, n - 1.0);
   r.significant = r.t > r.critical_t;
   return r;
+}
+
+/// The Wilson score interval (fractions) of `successes` in `n` trials at z (1.96: 95 %); [0, 1] for n = 0.
+[[nodiscard]] inline std::array<double, 2> wilson_interval(long successes, long n, double z = 1.959963984540054) {
+  if (n <= 0) return {0.0, 1.0};
+  const double p = static_cast<double>(successes) / static_cast<double>(n), nn = static_cast<double>(n), z2 = z * z;
+  const double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
+  const double half = z / (1 + z2 / nn) * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
 }  // namespace hudor

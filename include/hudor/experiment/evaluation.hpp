@@ -30,6 +30,7 @@
 #include "hudor/core/arguments.hpp"
 #include "hudor/core/cleanup.hpp"
 #include "hudor/core/files.hpp"
+#include "hudor/core/statistics.hpp"
 #include "hudor/experiment/bc_training.hpp"
 #include "hudor/experiment/error.hpp"
 #include "hudor/experiment/gap_diagnostic.hpp"
@@ -264,15 +265,6 @@ template <class Env, class Judge>
     out.push_back(std::make_unique<BcMethod>(load_bc_method(session, *request.runs, method, demo_hash, request.robot_hash)));
   }
   return out;
-}
-
-/// The Wilson score interval (fractions) of `successes` in `n` trials at z (1.96: 95 %); [0, 1] for n = 0.
-[[nodiscard]] inline std::array<double, 2> wilson_interval(long successes, long n, double z = 1.959963984540054) {
-  if (n <= 0) return {0.0, 1.0};
-  const double p = static_cast<double>(successes) / static_cast<double>(n), nn = static_cast<double>(n), z2 = z * z;
-  const double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
-  const double half = z / (1 + z2 / nn) * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
 /// What an evaluation's rows say about where they come from: the start set, the demonstration's
