@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "hudor/sim/task_description.hpp"
 #include "hudor/sim/tasks.hpp"
 #include "sim_test_support.hpp"
@@ -24,12 +26,13 @@ inline sim::TaskDescription new_object(const std::string& file) {
 inline const std::vector<std::string> k_new_objects{"card_sliding_tea_bag", "card_sliding_tissue", "card_sliding_large_card",
                                                     "bread_picking_sculpture", "bread_picking_peg"};
 
+// Its scene files go to a folder of its own process: ctest runs a binary's test cases side by side.
 struct TaskScene {
   std::unique_ptr<sim::SimTask> task;
   SimEnv env;
   explicit TaskScene(const std::string& name) : TaskScene(description(name), name) {}
   TaskScene(const sim::TaskDescription& d, const std::string& scratch)
-      : task(sim::make_task(d)), env(sim_options("task_" + scratch), task->demonstration_scene_content({})) {}
+      : task(sim::make_task(d)), env(sim_options("task_" + scratch + "_" + std::to_string(::getpid())), task->demonstration_scene_content({})) {}
 };
 
 }  // namespace hudor::test
