@@ -184,10 +184,9 @@ class TaskSession {
     return replay_ik<Robot>(env_->robot_base_pose(), *task_, objects);
   }
   [[nodiscard]] const pipeline::ObjectObserverOptions& observer_options() const { return observer_options_; }
-  /// A tracker for one video: a rollout's, or with human the human video's (the task's own object
-  /// when TaskSessionOptions::object_file sets a new one in the robot's scene).
-  [[nodiscard]] Tracker make_tracker(bool human = false) const { return tracker_of((human ? human_observer_options_ : observer_options_).mask_hsv); }
-  /// The object observer of one video (make_tracker's), with the support's tracker when the task has one.
+  /// The object observer of one video: a rollout's, or with human the human video's (the task's own
+  /// object when TaskSessionOptions::object_file sets a new one in the robot's scene), with the
+  /// support's tracker when the task has one.
   [[nodiscard]] pipeline::ObjectObserver<Tracker> make_observer(int max_frames, bool human = false) const {
     const pipeline::ObjectObserverOptions& observed = human ? human_observer_options_ : observer_options_;
     std::optional<Tracker> support;
