@@ -12,10 +12,11 @@
 # grid's episodes reported as its budget. With --hudor-base constant (the default; deviation 21 of
 # docs/sim_tasks_gap.md) HuDOR's residual corrects the replay plus that constant (hudor-train
 # --base-correction), so the grids run first, and the kept policy is the validated one (every 25
-# learning episodes and at the exploring episodes' end, on the grid's 10 dev starts: a learned
-# residual is kept only where its reward beats the constant's there), and its learner warms the
-# critic up and weighs the residual's magnitude (deviation 22); --hudor-base none: the bare
-# replay, the reference's learner and the best window of training rewards, as before.
+# learning episodes and at the exploring episodes' end, on dev starts 0-29: a learned residual is
+# kept only where a paired t test at 95 % puts its rewards above the constant's there, deviation
+# 24), and its learner warms the critic up and weighs the residual's magnitude (deviation 22);
+# --hudor-base none: the bare replay, the reference's learner and the best window of training
+# rewards, as before.
 # Point-OT, Image-OT and hudor_held always correct the bare replay (the grid is HuDOR's reward's). Every training run plays ENVS environments at once
 # (hudor-train --envs, docs/scaling.md), JOBS runs at a time; each stage says how long it took.
 # ENVS is part of a run (it is the same run for its seed and ENVS, on any machine); JOBS is not.
@@ -37,7 +38,9 @@ seeds="0 1 2"
 training_seeds="1 2"
 held_tasks="card_sliding"
 hudor_base=constant
-validate_every=25
+# HuDOR's validation with the base: its interval, starts and rule (deviations 21 and 24 of
+# docs/sim_tasks_gap.md; the starts and the rule chosen on dev starts 30-199).
+hudor_validation=(--validate-every 25 --validate-episodes 30 --validation-rule significant_gain)
 # With the base, HuDOR's learner also warms its critic up on the exploring episodes and weighs the
 # residual's magnitude in the actor's loss (deviation 22 of docs/sim_tasks_gap.md, chosen on dev).
 hudor_learner=(--critic-warmup 5000 --residual-penalty 1)
@@ -131,7 +134,7 @@ for seed in $seeds; do
   for task in $tasks; do
     dir="$out/seed$seed/$task"
     base=()
-    [ "$hudor_base" = constant ] && base=(--base-correction "$dir/runs/constant/gap.json" --validate-every "$validate_every" "${hudor_learner[@]}")
+    [ "$hudor_base" = constant ] && base=(--base-correction "$dir/runs/constant/gap.json" "${hudor_validation[@]}" "${hudor_learner[@]}")
     rewards="hudor"
     [ "$seed" = 0 ] && rewards="hudor point_ot image_ot"
     for reward in $rewards; do
