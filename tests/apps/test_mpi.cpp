@@ -35,7 +35,7 @@ const std::vector<std::string> k_mpi_env = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_AL
 
 std::string train_flags(const fs::path& out, int episodes) {
   return " --demo " + quoted(HUDOR_FIXTURE_DEMO) + " --out " + quoted(out) + " --episodes " + std::to_string(episodes) +
-         " --explore-episodes 2 --validate-every 3 --validate-episodes 1 --seed 5 --grid 10 --quiet";
+         " --explore-episodes 2 --validate-every 3 --validate-episodes 3 --seed 5 --grid 10 --quiet";
 }
 
 std::string mpirun(const std::string& extra) { return quoted(HUDOR_MPIRUN) + " --oversubscribe " + extra + " -np 3 " + quoted(HUDOR_TRAIN_EXE) + " --mpi"; }

@@ -83,6 +83,17 @@ ex::TrainingOutcome train(const ex::TrainingRequest& r) {
   return outcome;
 }
 
+// ThreadRoundPlayer but for its validations, played one after another in the learner's session
+// (experiment::validate), as a run of one environment plays them.
+template <class Session, class MakeSession>
+struct SeriallyValidating : ex::ThreadRoundPlayer<Session, MakeSession> {
+  using ex::ThreadRoundPlayer<Session, MakeSession>::ThreadRoundPlayer;
+  template <class Trainer>
+  std::vector<ex::ValidationEpisode> validate(Session& session, const ex::RunConfig& config, Trainer& trainer, int episode) {
+    return ex::validate(session, trainer, config, episode);
+  }
+};
+
 std::string bytes(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::ostringstream s;
@@ -144,6 +155,34 @@ TEST_CASE("with two parallel environments a run is the same for its seed, also s
   CHECK(nlohmann::json::parse(bytes(a.out / ex::RunFiles::config)).at("envs") == 2);
   // The episodes of a round differ (their starts and their exploration are their own).
   CHECK(rows[1].substr(rows[1].find(',')) != rows[2].substr(rows[2].find(',')));
+}
+
+TEST_CASE("with two parallel environments the validations are those played one after another, and so is the run") {
+  Setup& s = setup();
+  ex::TrainingRequest parallel = request(s.dir / "validated_parallel", 4, 2);
+  parallel.config.validate_every = 2;
+  parallel.config.validate_episodes = 3;  // an odd number: the last block of the validation has one episode
+  ex::TrainingRequest serial = parallel;
+  serial.out = s.dir / "validated_serial";
+  REQUIRE(train(parallel).episodes_done == 4);
+  const auto make_session = [&s, &serial](int i) {
+    ex::TaskSessionOptions own = s.options;
+    own.scene_dir = serial.out.parent_path() / (serial.out.filename().string() + "_scene_" + std::to_string(i));
+    return ex::make_sim_session<Robot>(own);
+  };
+  SeriallyValidating<ex::SimTaskSession<Robot>, const decltype(make_session)> player(2, make_session);
+  std::ostringstream progress;
+  REQUIRE(ex::train_in_rounds(*s.session, serial, progress, player).episodes_done == 4);
+  INFO(progress.str());
+  const std::string validation = bytes(parallel.out / ex::RunFiles::validation);
+  CHECK(validation == bytes(serial.out / ex::RunFiles::validation));
+  // Two validations (after episodes 1, the exploring one, and 3) of three starts each, under the header.
+  CHECK(std::count(validation.begin(), validation.end(), '\n') == 7);
+  for (const char* file : {ex::RunFiles::checkpoint, ex::RunFiles::best_checkpoint, ex::RunFiles::best}) {
+    INFO(file);
+    CHECK(bytes(parallel.out / file) == bytes(serial.out / file));
+  }
+  CHECK(hudor::test::untimed_log_rows(parallel.out / ex::RunFiles::log) == hudor::test::untimed_log_rows(serial.out / ex::RunFiles::log));
 }
 
 // What an MPI actor rank does with the learner's policy and its episode, without MPI

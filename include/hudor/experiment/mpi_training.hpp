@@ -267,6 +267,13 @@ class MpiRoundPlayer {
       if (!heard[static_cast<std::size_t>(r)]) lose(r, "said nothing in " + pipeline::format_duration(options_.patience_s()) + " (three times --mpi-timeout) before the first round", report);
   }
 
+  /// The validations are played by the learner in its own session, one episode after another
+  /// (validate()): the actors wait for the next round's work.
+  template <class Session, class Trainer>
+  [[nodiscard]] std::vector<ValidationEpisode> validate(Session& session, const RunConfig& config, Trainer& trainer, int episode) {
+    return experiment::validate(session, trainer, config, episode);
+  }
+
   template <class Session, class Policy, class Played>
   void play(Session& session, const RunConfig& config, const std::vector<ActorAssignment>& round, std::vector<Played>& played,
             std::vector<Policy>& actors, const Policy& learner, RunProgress& report) {

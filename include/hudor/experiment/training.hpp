@@ -8,7 +8,7 @@
 // stops the loop after the episode that is running, with everything consistent. With parallel
 // environments (RunConfig::envs, hudor-train --envs) the episodes are played in rounds, one thread
 // an environment (or one MPI actor rank, mpi_training.hpp), the checkpoint written after each
-// round: see train_in_rounds().
+// round, and the threads' environments play the validations too: see train_in_rounds().
 
 #include <algorithm>
 #include <chrono>
@@ -168,25 +168,41 @@ template <class Session>
   return masked_correction<Robot::num_tips>(*config.base_correction_m, session.exploration_mask());
 }
 
-/// The validation of the policy after `episode`: its mean action from dev starts 0, 1, ..
-/// (start_sets.hpp), scored with the run's reward.
+/// What validation episode i of the policy after `episode` is called in messages.
+[[nodiscard]] inline std::string validation_label(int i, int episode) {
+  return "validation " + std::to_string(i) + " after episode " + std::to_string(episode);
+}
+
+/// Validation episode i (0-based) of the policy after `episode`: the policy's mean action from
+/// dev start i (start_sets.hpp), with the run's base correction and object offset. The same
+/// wherever it is played (this thread or an environment's): the mean action draws nothing.
+template <class Session, class Policy>
+[[nodiscard]] Episode<typename Session::Robot> play_validation_episode(Session& session, const RunConfig& config, int i, int episode, Policy* policy) {
+  return session.run(session.sample_objects(dev_start(i)), policy, pipeline::ResidualMode::eval, config.spatial_offset,
+                     validation_label(i, episode), base_correction(session, config));
+}
+
+/// Validation episode i's record, scored with the run's reward (on the learner's thread).
+template <RobotModel Robot>
+[[nodiscard]] ValidationEpisode validation_record(pipeline::ResidualTrainer<Robot::num_tips>& trainer, const Episode<Robot>& played, int i,
+                                                  int episode) {
+  ValidationEpisode v;
+  v.start = i;
+  v.seed = dev_start(i).seed;
+  v.reward = trainer.score(played.rollout, validation_label(i, episode));
+  v.success = played.result.success;
+  v.measure = played.result.measure;
+  return v;
+}
+
+/// The validation of the policy after `episode`, one episode after another in session: its mean
+/// action from dev starts 0, 1, .. (start_sets.hpp), scored with the run's reward.
 template <class Env, class Judge>
 [[nodiscard]] std::vector<ValidationEpisode> validate(TaskSession<Env, Judge>& session, pipeline::ResidualTrainer<Env::Robot::num_tips>& trainer,
                                                       const RunConfig& config, int episode) {
   std::vector<ValidationEpisode> out;
-  for (int i = 0; i < config.validate_episodes; ++i) {
-    ValidationEpisode v;
-    const Start start = dev_start(i);
-    v.start = i;
-    v.seed = start.seed;
-    const std::string what = "validation " + std::to_string(i) + " after episode " + std::to_string(episode);
-    const auto result = session.run(session.sample_objects(start), &trainer.policy(), pipeline::ResidualMode::eval, config.spatial_offset, what,
-                                    base_correction(session, config));
-    v.reward = trainer.score(result.rollout, what);
-    v.success = result.result.success;
-    v.measure = result.result.measure;
-    out.push_back(v);
-  }
+  for (int i = 0; i < config.validate_episodes; ++i)
+    out.push_back(validation_record(trainer, play_validation_episode(session, config, i, episode, &trainer.policy()), i, episode));
   return out;
 }
 
@@ -346,8 +362,12 @@ struct ActorAssignment {
 ///                                           plays round[i] as actors[i] (act_as(learner) already
 ///                                           done), filling played[i] and leaving actors[i] holding
 ///                                           its episode; report takes what the run should say
+///   std::vector<ValidationEpisode> validate(Session& session, const RunConfig& config,
+///             ResidualTrainer& trainer, int episode)
+///                                           validate()'s records of the policy after `episode`,
+///                                           played wherever the player plays
 /// This one plays environment 0 in the caller's session and environment i in make_session(i) on
-/// its own thread (EnvironmentPool).
+/// its own thread (EnvironmentPool), the validations too.
 template <class Session, class MakeSession>
 class ThreadRoundPlayer {
  public:
@@ -360,14 +380,43 @@ class ThreadRoundPlayer {
   template <class Policy, class Played>
   void play(Session& session, const RunConfig& config, const std::vector<ActorAssignment>& round, std::vector<Played>& played,
             std::vector<Policy>& actors, const Policy&, RunProgress&) {
+    on_environments(session, static_cast<int>(round.size()), [&](Session& s, int i) {
+      const auto k = static_cast<std::size_t>(i);
+      played[k] = play_training_episode(s, config, round[k].episode, &actors[k]);
+    });
+  }
+  /// validate()'s records, its episodes played N at a time: validation episode i in environment
+  /// i mod N, each environment's policy a copy of the learner's acting state (the mean action
+  /// draws nothing, so each episode is the one validate() plays), scored in order on this thread.
+  template <class Trainer>
+  [[nodiscard]] std::vector<ValidationEpisode> validate(Session& session, const RunConfig& config, Trainer& trainer, int episode) {
+    using Robot = typename Session::Robot;
+    using Policy = std::remove_cvref_t<decltype(trainer.policy())>;
+    std::vector<Policy> policies(static_cast<std::size_t>(envs_), Policy(Policy::actor_config(trainer.policy().config())));
+    for (Policy& p : policies) p.act_as(trainer.policy(), trainer.policy().global_step(), 0);
+    std::vector<ValidationEpisode> out;
+    for (int first = 0; first < config.validate_episodes; first += envs_) {
+      const int n = std::min(envs_, config.validate_episodes - first);
+      std::vector<std::optional<Episode<Robot>>> played(static_cast<std::size_t>(n));
+      on_environments(session, n, [&](Session& s, int k) {
+        played[static_cast<std::size_t>(k)].emplace(play_validation_episode(s, config, first + k, episode, &policies[static_cast<std::size_t>(k)]));
+      });
+      for (int k = 0; k < n; ++k) out.push_back(validation_record(trainer, *played[static_cast<std::size_t>(k)], first + k, episode));
+    }
+    return out;
+  }
+
+ private:
+  /// play(session of environment k, k) for k = 0 .. n-1 (n <= N): environment 0 here in the
+  /// caller's session, environment k >= 1 on its own thread; once every one has ended, the first
+  /// failure is rethrown.
+  template <class Play>
+  void on_environments(Session& session, int n, Play play) {
     std::vector<std::future<void>> running;
-    for (int i = 1; i < static_cast<int>(round.size()); ++i)
-      running.push_back(pool_->submit(i, [&, i](Session& s) {
-        played[static_cast<std::size_t>(i)] = play_training_episode(s, config, round[static_cast<std::size_t>(i)].episode, &actors[static_cast<std::size_t>(i)]);
-      }));
+    for (int k = 1; k < n; ++k) running.push_back(pool_->submit(k, [&play, k](Session& s) { play(s, k); }));
     std::exception_ptr failure;  // the first episode's that failed, once every episode has ended
     try {
-      played[0] = play_training_episode(session, config, round[0].episode, &actors[0]);
+      play(session, 0);
     } catch (...) {
       failure = std::current_exception();
     }
@@ -508,7 +557,7 @@ TrainingOutcome train_in_rounds(TaskSession<Env, Judge>& session, const Training
       }
       if (kept.validation_due(episode)) {
         const auto v0 = Clock::now();
-        const std::vector<ValidationEpisode> episodes = validate(session, trainer, config, episode);
+        const std::vector<ValidationEpisode> episodes = envs > 1 ? player.validate(session, config, trainer, episode) : validate(session, trainer, config, episode);
         validation_s += pl::seconds_since(v0);
         validation_episodes += static_cast<int>(episodes.size());
         const ValidationMean m = validation_mean(episode, episodes);
