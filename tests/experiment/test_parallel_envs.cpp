@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -69,13 +70,18 @@ ex::TrainingRequest request(const fs::path& out, int episodes, int envs) {
   return r;
 }
 
-ex::TrainingOutcome train(const ex::TrainingRequest& r) {
-  Setup& s = setup();
-  const auto make_session = [&s, &r](int i) {
-    ex::TaskSessionOptions own = s.options;
+// The session of environment i of the run of r (its own scene folder beside the run's).
+auto session_maker(const ex::TrainingRequest& r) {
+  return [&r](int i) {
+    ex::TaskSessionOptions own = setup().options;
     own.scene_dir = r.out.parent_path() / (r.out.filename().string() + "_scene_" + std::to_string(i));
     return ex::make_sim_session<Robot>(own);
   };
+}
+
+ex::TrainingOutcome train(const ex::TrainingRequest& r) {
+  Setup& s = setup();
+  const auto make_session = session_maker(r);
   std::ostringstream progress;
   const ex::TrainingOutcome outcome = ex::train(*s.session, r, progress, make_session);
   INFO(progress.str());
@@ -165,11 +171,7 @@ TEST_CASE("with two parallel environments the validations are those played one a
   ex::TrainingRequest serial = parallel;
   serial.out = s.dir / "validated_serial";
   REQUIRE(train(parallel).episodes_done == 4);
-  const auto make_session = [&s, &serial](int i) {
-    ex::TaskSessionOptions own = s.options;
-    own.scene_dir = serial.out.parent_path() / (serial.out.filename().string() + "_scene_" + std::to_string(i));
-    return ex::make_sim_session<Robot>(own);
-  };
+  const auto make_session = session_maker(serial);
   SeriallyValidating<ex::SimTaskSession<Robot>, const decltype(make_session)> player(2, make_session);
   std::ostringstream progress;
   REQUIRE(ex::train_in_rounds(*s.session, serial, progress, player).episodes_done == 4);
